@@ -1,0 +1,28 @@
+# Every target sets up its own virtual environment from the project's files.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test fmu bench clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q -e '.[dev]'
+	touch $(STAMP)
+
+fmu: $(STAMP)
+	$(PY) build_fmu.py --dest dist
+
+demo: $(STAMP) fmu
+	$(PY) -m brakesqueal stop --out out/demo
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+bench: $(STAMP)
+	$(PY) benchmarks/bench_rhs.py
+	$(PY) benchmarks/bench_fmu.py
+
+clean:
+	rm -rf $(VENV) dist out build

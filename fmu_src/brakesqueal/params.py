@@ -1,0 +1,289 @@
+"""System parameters with SI units and the paper's defaults.
+
+Defaults are Table 1 of Kang, Krousgrill & Sadeghi (J. Sound Vib. 2009), the
+material data quoted under Eq. (29) and the friction values quoted in Sec. 3.
+Every dataclass validates itself on construction and raises ``ValueError``
+naming the offending parameter and its allowed range.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, fields, replace
+
+__all__ = [
+    "DiscParams",
+    "PadParams",
+    "FrictionParams",
+    "BrakeParams",
+    "check_range",
+    "FRICTION_CONSTANT",
+    "FRICTION_CURVE",
+]
+
+FRICTION_CONSTANT = 0
+FRICTION_CURVE = 1
+
+
+def check_range(name, value, lo=None, hi=None, lo_open=True, hi_open=True, unit=""):
+    """Raise ``ValueError`` unless ``value`` is a finite number in the range.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name used in the message.
+    value : float
+        Value to check.
+    lo, hi : float or None
+        Bounds (``None`` = unbounded).
+    lo_open, hi_open : bool
+        Whether the bounds are excluded.
+    unit : str
+        Unit shown in the message.
+    """
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    lo_s = "-inf" if lo is None else f"{lo:g}"
+    hi_s = "inf" if hi is None else f"{hi:g}"
+    rng = f"{'(' if lo_open else '['}{lo_s}, {hi_s}{')' if hi_open else ']'}"
+    u = f" {unit}" if unit else ""
+    ok = math.isfinite(v)
+    if ok and lo is not None:
+        ok = v > lo if lo_open else v >= lo
+    if ok and hi is not None:
+        ok = v < hi if hi_open else v <= hi
+    if not ok:
+        raise ValueError(f"{name} = {value!r}{u} is outside the allowed range {rng}{u}")
+    return v
+
+
+@dataclass(frozen=True)
+class DiscParams:
+    """Annular Kirchhoff disc, clamped at ``a_i`` and free at ``a_o``.
+
+    Attributes
+    ----------
+    a_i : float
+        Inner (clamped) radius, m.
+    a_o : float
+        Outer (free) radius, m.
+    h : float
+        Thickness, m.
+    rho : float
+        Density, kg/m^3.
+    E : float
+        Young's modulus, Pa.
+    nu : float
+        Poisson's ratio, 1.
+    """
+
+    a_i: float = 0.090
+    a_o: float = 0.150
+    h: float = 0.013
+    rho: float = 7150.0
+    E: float = 88.9e9
+    nu: float = 0.285
+
+    def __post_init__(self):
+        check_range("a_i", self.a_i, 0.0, None, unit="m")
+        check_range("a_o", self.a_o, self.a_i, None, unit="m")
+        check_range("h", self.h, 0.0, self.a_o - self.a_i, unit="m")
+        check_range("rho", self.rho, 0.0, None, unit="kg/m^3")
+        check_range("E", self.E, 0.0, None, unit="Pa")
+        check_range("nu", self.nu, -1.0, 0.5, unit="1")
+
+    @property
+    def bending_stiffness(self):
+        """Flexural rigidity D = E h^3 / (12 (1 - nu^2)), N*m."""
+        return self.E * self.h**3 / (12.0 * (1.0 - self.nu**2))
+
+    @property
+    def mass_per_area(self):
+        """rho * h, kg/m^2."""
+        return self.rho * self.h
+
+
+@dataclass(frozen=True)
+class PadParams:
+    """Two identical rigid pads over an annular sector, centred at theta = 0.
+
+    Attributes
+    ----------
+    r_i, r_o : float
+        Inner and outer contact radii, m.
+    theta_c : float
+        Contact span angle, rad (Table 1: 62 deg).
+    k_c : float
+        Contact stiffness per unit area, N/m^3.
+    p_o : float
+        Pre-stress, Pa; the default is N_o / A_c with N_o = 2000 N.
+    """
+
+    r_i: float = 0.100
+    r_o: float = 0.142
+    theta_c: float = math.radians(62.0)
+    k_c: float = 0.35e11
+    p_o: float = float("nan")  # replaced by N_o / A_c with N_o = 2000 N
+
+    def __post_init__(self):
+        check_range("r_i", self.r_i, 0.0, None, unit="m")
+        check_range("r_o", self.r_o, self.r_i, None, unit="m")
+        check_range("theta_c", self.theta_c, 0.0, 2.0 * math.pi, unit="rad")
+        check_range("k_c", self.k_c, 0.0, None, lo_open=False, unit="N/m^3")
+        if isinstance(self.p_o, float) and math.isnan(self.p_o):
+            object.__setattr__(self, "p_o", 2000.0 / self.area)
+        check_range("p_o", self.p_o, 0.0, None, lo_open=False, unit="Pa")
+
+    @property
+    def area(self):
+        """Contact area of one pad, A_c = theta_c (r_o^2 - r_i^2) / 2, m^2."""
+        return 0.5 * self.theta_c * (self.r_o**2 - self.r_i**2)
+
+    @property
+    def N_o(self):
+        """Pre-normal load of one pad, N_o = p_o A_c, N."""
+        return self.p_o * self.area
+
+    @classmethod
+    def from_load(cls, N_o, **kw):
+        """Build pads from a normal load ``N_o`` (N) instead of a pre-stress."""
+        check_range("N_o", N_o, 0.0, None, lo_open=False, unit="N")
+        tmp = cls(**kw)
+        return replace(tmp, p_o=float(N_o) / tmp.area)
+
+
+@dataclass(frozen=True)
+class FrictionParams:
+    """Friction law: constant ``mu`` or the smooth curve of Eq. (19).
+
+    Eq. (19): mu(V) = |1 - exp(-beta2 V)| * (mu_k + (mu_s - mu_k) exp(-beta1 V)).
+
+    Attributes
+    ----------
+    law : int
+        0 = constant ``mu``; 1 = Eq. (19).
+    mu : float
+        Constant friction coefficient, 1.
+    mu_s, mu_k : float
+        Static and kinetic levels of Eq. (19), 1.
+    beta1 : float
+        Decay rate of the negative-slope term, s/m.
+    beta2 : float
+        Rate of the creep (positive-slope) term, s/m.
+    """
+
+    law: int = FRICTION_CONSTANT
+    mu: float = 0.5
+    mu_s: float = 0.5
+    mu_k: float = 0.3
+    beta1: float = 20.0
+    beta2: float = 1.0
+
+    def __post_init__(self):
+        if int(self.law) != self.law or int(self.law) not in (0, 1):
+            raise ValueError(f"friction_law = {self.law!r} is outside the allowed set {{0 (constant), 1 (Eq. 19)}}")
+        object.__setattr__(self, "law", int(self.law))
+        check_range("mu", self.mu, 0.0, 2.0, lo_open=False, hi_open=False, unit="1")
+        check_range("mu_s", self.mu_s, 0.0, 2.0, lo_open=False, hi_open=False, unit="1")
+        check_range("mu_k", self.mu_k, 0.0, 2.0, lo_open=False, hi_open=False, unit="1")
+        check_range("beta1", self.beta1, 0.0, None, lo_open=False, unit="s/m")
+        check_range("beta2", self.beta2, 0.0, None, unit="s/m")
+
+    @classmethod
+    def paper_curve(cls):
+        """Eq. (19) with the values printed in Sec. 3 (mu_s=.5, mu_k=.3, beta1=20, beta2=1)."""
+        return cls(law=FRICTION_CURVE)
+
+    @classmethod
+    def text_curve(cls):
+        """Eq. (19) with beta1 and beta2 exchanged (beta1=1, beta2=20 s/m).
+
+        This is the reading that matches the paper's text and Fig. 9 (a steep
+        creep branch near zero slip and a negative slope at the sliding
+        speeds of the disc); see docs/paper-notes.md.
+        """
+        return cls(law=FRICTION_CURVE, beta1=1.0, beta2=20.0)
+
+
+@dataclass(frozen=True)
+class BrakeParams:
+    """Complete parameter set of the one-doublet disc-brake model.
+
+    Attributes
+    ----------
+    disc : DiscParams
+    pads : PadParams
+    friction : FrictionParams
+    zeta : float
+        Modal damping ratio zeta_n, 1 (Fig. 4: 2e-3).
+    n : int
+        Nodal-diameter number of the doublet, 1 (paper: 7).
+    """
+
+    disc: DiscParams = field(default_factory=DiscParams)
+    pads: PadParams = field(default_factory=PadParams)
+    friction: FrictionParams = field(default_factory=FrictionParams)
+    zeta: float = 2e-3
+    n: int = 7
+
+    def __post_init__(self):
+        check_range("zeta", self.zeta, 0.0, 1.0, lo_open=False, unit="1")
+        if int(self.n) != self.n or int(self.n) < 1:
+            raise ValueError(f"n = {self.n!r} is outside the allowed range: an integer >= 1")
+        object.__setattr__(self, "n", int(self.n))
+        if self.pads.r_i < self.disc.a_i:
+            raise ValueError(
+                f"r_i = {self.pads.r_i!r} m is outside the allowed range [a_i, r_o] = "
+                f"[{self.disc.a_i:g}, {self.pads.r_o:g}] m")
+        if self.pads.r_o > self.disc.a_o:
+            raise ValueError(
+                f"r_o = {self.pads.r_o!r} m is outside the allowed range (r_i, a_o] = "
+                f"({self.pads.r_i:g}, {self.disc.a_o:g}] m")
+
+    # -- flat access (CLI, FMU) -------------------------------------------------
+    FLAT_GROUPS = {
+        "disc": ("a_i", "a_o", "h", "rho", "E", "nu"),
+        "pads": ("r_i", "r_o", "theta_c", "k_c", "p_o"),
+        "friction": ("law", "mu", "mu_s", "mu_k", "beta1", "beta2"),
+    }
+
+    def flat(self):
+        """Return a flat dict of every parameter (``law`` as ``friction_law``)."""
+        out = {}
+        for grp, names in self.FLAT_GROUPS.items():
+            sub = getattr(self, grp)
+            for nm in names:
+                out["friction_law" if nm == "law" else nm] = getattr(sub, nm)
+        out["zeta"] = self.zeta
+        out["n"] = self.n
+        return out
+
+    def updated(self, **kw):
+        """Return a copy with flat parameters replaced (``friction_law`` or ``law``).
+
+        Unknown names raise ``ValueError``; values are validated.
+        """
+        groups = {g: {} for g in self.FLAT_GROUPS}
+        top = {}
+        for key, val in kw.items():
+            nm = "law" if key == "friction_law" else key
+            for grp, names in self.FLAT_GROUPS.items():
+                if nm in names:
+                    groups[grp][nm] = val
+                    break
+            else:
+                if nm in ("zeta", "n"):
+                    top[nm] = val
+                else:
+                    raise ValueError(f"unknown parameter {key!r}")
+        new = {g: replace(getattr(self, g), **v) if v else getattr(self, g) for g, v in groups.items()}
+        return replace(self, **new, **top)
+
+    def to_dict(self):
+        """Nested plain-dict form (JSON-serialisable)."""
+        return asdict(self)
+
+
+def _field_names(cls):
+    return tuple(f.name for f in fields(cls))

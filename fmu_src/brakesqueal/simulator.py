@@ -1,0 +1,194 @@
+"""Time-stepping core shared by the Python API, the CLI and the FMU.
+
+:class:`BrakeSimulator` holds the state x = (a1, a2, a1', a2') (m kg^1/2 and
+m kg^1/2 / s), the time, and the inputs p_o (Pa) and Omega (rad/s), which are
+held constant over a step.  ``step(h)`` lands exactly on t + h by sub-stepping
+with an internal step no larger than ``max_internal_step``:
+
+* linear model (Eq. 36): exact discretisation x(t+dt) = expm(A dt) x(t);
+* nonlinear contact model (Eqs 1-28): classical RK4 on the contact-grid RHS.
+
+A failed step (non-finite state) raises ``FloatingPointError`` and leaves the
+state untouched.  ``get_state``/``set_state`` cover every piece of state.
+"""
+from __future__ import annotations
+
+import math
+import pickle
+
+import numpy as np
+from scipy.linalg import expm
+
+from .linear import linear_coefficients, state_matrix
+from .params import BrakeParams, FRICTION_CONSTANT, check_range
+from .friction import friction_coefficient
+from .wave import wave_index, wave_direction
+
+__all__ = ["BrakeSimulator", "steady_torque", "PROBE_R_DEFAULT", "PROBE_THETA_DEFAULT"]
+
+#: default probe point for w_probe: outer pad radius, leading edge of the top pad (rad)
+PROBE_R_DEFAULT = None  # None -> pads.r_o
+PROBE_THETA_DEFAULT = 0.0
+
+
+def steady_torque(p: BrakeParams, p_o, Omega, n_quad=64):
+    """Steady-sliding brake torque of both faces, 2 int int mu(r Omega) p_o r^2 dr dtheta, N m.
+
+    Positive torque opposes positive (counter-clockwise) rotation; zero at Omega = 0.
+    """
+    if Omega <= 0.0:
+        return 0.0
+    pad = p.pads
+    x, w = np.polynomial.legendre.leggauss(n_quad)
+    r = 0.5 * (pad.r_o - pad.r_i) * (x + 1) + pad.r_i
+    w = 0.5 * (pad.r_o - pad.r_i) * w
+    mu = friction_coefficient(p.friction, r * Omega)
+    return float(2.0 * pad.theta_c * p_o * np.sum(w * mu * r**2))
+
+
+class BrakeSimulator:
+    """Advance the one-doublet disc model in time.
+
+    Parameters
+    ----------
+    params : BrakeParams
+        Model parameters (``params.pads.p_o`` is the initial p_o input).
+    nonlinear : bool
+        Use the nonlinear distributed-contact model instead of Eq. (36).
+    Omega : float
+        Initial disc speed input, rad/s.
+    x0 : sequence of 4 floats
+        Initial (a1, a2, a1', a2').
+    max_internal_step : float or None
+        Largest internal step, s.  Default: 1/40 of the squeal period for the
+        nonlinear model, 1/8 of it for the (exact) linear model.
+    grid : (int, int)
+        Contact grid M_r x M_theta of the nonlinear model.
+    contact : {"bilateral", "unilateral"}
+        Pad springs may (paper) or may not pull the disc.
+    probe : (float, float) or None
+        (r, theta) of the w_probe output, m and rad; default (r_o, 0).
+    """
+
+    def __init__(self, params: BrakeParams, nonlinear=False, Omega=0.0, x0=(0.0, 0.0, 0.0, 0.0),
+                 max_internal_step=None, grid=(16, 40), contact="bilateral", probe=None, backend="auto"):
+        self.params = params
+        self.nonlinear = bool(nonlinear)
+        self.grid = (int(grid[0]), int(grid[1]))
+        self.contact = contact
+        from .modes import plate_mode
+        self.mode = plate_mode(params.disc, params.n)
+        period = 2 * math.pi / self.mode.omega
+        if max_internal_step is None:
+            max_internal_step = period / (40.0 if self.nonlinear else 8.0)
+        self.max_internal_step = check_range("max_internal_step", max_internal_step, 0.0, 1.0, unit="s")
+        pr = params.pads.r_o if probe is None else probe[0]
+        pth = PROBE_THETA_DEFAULT if probe is None else probe[1]
+        self.probe = (check_range("probe_r", pr, params.disc.a_i, params.disc.a_o, hi_open=False, unit="m"), float(pth))
+        self._probe_R = float(self.mode.R(self.probe[0]))
+        self._model = None
+        if self.nonlinear:
+            from .contact import ContactModel
+            self._model = ContactModel(params, grid=self.grid, contact=contact, backend=backend)
+        self._cache = {}
+        self.x0 = np.array(x0, dtype=float)
+        if self.x0.shape != (4,) or not np.all(np.isfinite(self.x0)):
+            raise ValueError(f"x0 = {x0!r} must be 4 finite numbers (a1, a2, a1', a2')")
+        self.reset(Omega=Omega)
+
+    # -- state --------------------------------------------------------------------
+    def reset(self, x0=None, t0=0.0, p_o=None, Omega=None):
+        """Return to the initial state (or ``x0``) at time ``t0``."""
+        self.x = np.array(self.x0 if x0 is None else x0, dtype=float)
+        self.t = float(t0)
+        self.n_steps = 0
+        self.n_substeps = 0
+        self.set_inputs(self.params.pads.p_o if p_o is None else p_o,
+                        getattr(self, "Omega", 0.0) if Omega is None else Omega)
+        self._out = None
+
+    def get_state(self):
+        """Complete internal state as a dict of plain values (copies)."""
+        return {"x": self.x.copy(), "t": self.t, "p_o": self.p_o, "Omega": self.Omega,
+                "n_steps": self.n_steps, "n_substeps": self.n_substeps}
+
+    def set_state(self, s):
+        """Restore a state produced by :meth:`get_state`."""
+        self.x = np.array(s["x"], dtype=float)
+        self.t = float(s["t"])
+        self.n_steps, self.n_substeps = int(s["n_steps"]), int(s["n_substeps"])
+        self.set_inputs(s["p_o"], s["Omega"])
+        self._out = None
+
+    def serialize_state(self):
+        """State as bytes (for fmi2SerializeFMUstate)."""
+        s = self.get_state()
+        s["x"] = s["x"].tolist()
+        return pickle.dumps(s, protocol=4)
+
+    def deserialize_state(self, data):
+        self.set_state(pickle.loads(bytes(data)))
+
+    # -- inputs -------------------------------------------------------------------
+    def set_inputs(self, p_o, Omega):
+        """Set the pad pre-stress p_o (Pa, >= 0) and disc speed Omega (rad/s, >= 0)."""
+        p_o = check_range("p_o", p_o, 0.0, 1e9, lo_open=False, unit="Pa")
+        Omega = check_range("Omega", Omega, 0.0, 1e4, lo_open=False, unit="rad/s")
+        self.p_o, self.Omega = p_o, Omega
+        self._out = None
+
+    def _linear_propagator(self, dt):
+        key = (self.p_o, self.Omega, dt)
+        P = self._cache.get(key)
+        if P is None:
+            if len(self._cache) > 256:
+                self._cache.clear()
+            c = linear_coefficients(self.params.updated(p_o=self.p_o), self.Omega)
+            P = expm(state_matrix(c) * dt)
+            self._cache[key] = P
+        return P
+
+    # -- stepping -----------------------------------------------------------------
+    def step(self, h):
+        """Advance by exactly ``h`` seconds with inputs held; return the new time.
+
+        Raises ``ValueError`` for h <= 0 and ``FloatingPointError`` if the
+        state becomes non-finite (the state is then left unchanged).
+        """
+        h = check_range("h", h, 0.0, None, unit="s")
+        n_sub = max(1, int(math.ceil(h / self.max_internal_step * (1 - 1e-12))))
+        dt = h / n_sub
+        x = self.x
+        if self.nonlinear:
+            x = self._model.integrate_rk4(x, dt, n_sub, self.p_o, self.Omega)
+        else:
+            P = self._linear_propagator(dt)
+            for _ in range(n_sub):
+                x = P @ x
+        if not np.all(np.isfinite(x)):
+            raise FloatingPointError(f"non-finite state after step h = {h!r} s at t = {self.t!r} s")
+        self.x = x
+        self.t = self.t + h
+        self.n_steps += 1
+        self.n_substeps += n_sub
+        self._out = None
+        return self.t
+
+    # -- outputs ------------------------------------------------------------------
+    def outputs(self):
+        """Outputs at the current time (dict of floats; wave_direction int)."""
+        if self._out is not None:
+            return self._out
+        a1, a2, v1, v2 = (float(v) for v in self.x)
+        n, th = self.params.n, self.probe[1]
+        psi = float(wave_index(self.x))
+        out = {"a1": a1, "a2": a2, "a1_dot": v1, "a2_dot": v2, "psi": psi,
+               "wave_direction": int(wave_direction(self.x)),
+               "w_probe": self._probe_R * (math.cos(n * th) * a1 + math.sin(n * th) * a2)}
+        if self.nonlinear:
+            out.update(self._model.stress_outputs(self.x, self.p_o, self.Omega))
+        else:
+            out["brake_torque"] = steady_torque(self.params, self.p_o, self.Omega)
+            out["stick_fraction"] = 0.0
+        self._out = out
+        return out

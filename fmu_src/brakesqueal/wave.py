@@ -1,0 +1,75 @@
+"""Wave-pattern analysis of a doublet response (Eqs 31-35, Appendix A).
+
+psi(t) = a2'(t) a1(t) - a2(t) a1'(t)  (m^2 kg / s): > 0 forward travelling
+wave (FWD), < 0 backward (BWD), a simple zero instantaneous standing (IS),
+identically zero standing.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["wave_index", "wave_direction", "classify_wave", "deflection", "standing_tolerance",
+           "phase_angle"]
+
+#: |psi| below this fraction of |a| |a'| counts as zero (standing)
+standing_tolerance = 1e-6
+
+
+def wave_index(x):
+    """psi = a2' a1 - a2 a1' for a state (..., 4) = (a1, a2, a1', a2'), m^2 kg/s."""
+    x = np.asarray(x, dtype=float)
+    return x[..., 3] * x[..., 0] - x[..., 1] * x[..., 2]
+
+
+def _scale(x):
+    x = np.asarray(x, dtype=float)
+    return np.hypot(x[..., 0], x[..., 1]) * np.hypot(x[..., 2], x[..., 3])
+
+
+def wave_direction(x, tol=standing_tolerance):
+    """+1 forward, -1 backward, 0 standing (|psi| <= tol |a| |a'|)."""
+    psi = wave_index(x)
+    s = _scale(x)
+    return np.where(np.abs(psi) <= tol * s, 0, np.sign(psi)).astype(int)
+
+
+def phase_angle(x):
+    """Unwrapped phase phi = atan2(a2, a1) of the wave (Eq. A.1), rad."""
+    x = np.asarray(x, dtype=float)
+    return np.unwrap(np.arctan2(x[..., 1], x[..., 0]))
+
+
+def classify_wave(t, x, tol=standing_tolerance):
+    """Classify a time series into FWD/BWD intervals and IS instants.
+
+    Parameters
+    ----------
+    t : ndarray (m,)  times, s
+    x : ndarray (m, 4) states (a1, a2, a1', a2')
+
+    Returns
+    -------
+    dict with ``label`` (array of 'FWD', 'BWD', 'S'), ``is_times`` (times of
+    sign changes of psi, linearly interpolated, s: the IS instants of Eq. 34),
+    ``fwd_fraction`` and ``bwd_fraction`` of the samples, and ``standing``
+    (True when psi stays zero throughout: Eq. 35).
+    """
+    t = np.asarray(t, dtype=float)
+    psi = wave_index(x)
+    d = wave_direction(x, tol)
+    label = np.where(d > 0, "FWD", np.where(d < 0, "BWD", "S"))
+    s = np.sign(psi)
+    idx = np.nonzero((s[:-1] * s[1:]) < 0)[0]
+    tz = t[idx] - psi[idx] * (t[idx + 1] - t[idx]) / (psi[idx + 1] - psi[idx])
+    return {"label": label, "is_times": tz, "fwd_fraction": float(np.mean(d > 0)),
+            "bwd_fraction": float(np.mean(d < 0)), "standing": bool(np.all(d == 0))}
+
+
+def deflection(mode, n, a1, a2, r, theta):
+    """Transverse deflection w(r, theta) = R_n(r) (cos n theta a1 + sin n theta a2), m.
+
+    ``r`` and ``theta`` broadcast (e.g. a meshgrid), in m and rad.
+    """
+    r = np.asarray(r, dtype=float)
+    R = mode.R(r.ravel()).reshape(r.shape)
+    return R * (np.cos(n * theta) * a1 + np.sin(n * theta) * a2)
