@@ -1,0 +1,282 @@
+"""Nonlinear distributed-contact model of the doublet (Eqs 1-28, 30, 51).
+
+State x = (a1, a2, a1', a2') in m kg^1/2 and m kg^1/2 / s.  The equations are
+
+    a1'' + 2 zeta w_n a1' + 2 n Omega a2' + (w_n^2 - n^2 Omega^2) a1 = Q1(x)
+    a2'' + 2 zeta w_n a2' - 2 n Omega a1' + (w_n^2 - n^2 Omega^2) a2 = Q2(x)
+
+(Eq. 22 gives the gyroscopic and centrifugal terms), where Q are the
+generalised contact forces of both faces summed over an M_r x M_theta midpoint
+grid (Eq. 51).  Two backends evaluate the same point formulas
+(:mod:`brakesqueal.contact_kernel`): ``"numpy"`` (vectorised reference) and
+``"numba"`` (compiled loop, about an order of magnitude faster).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .contact_kernel import face_terms
+from .modes import plate_mode
+from .params import BrakeParams, FRICTION_CONSTANT, check_range
+from .friction import friction_curve_extremum
+
+__all__ = ["ContactModel", "contact_grid", "HAVE_NUMBA", "SLIP_EPS"]
+
+#: regularisation speed of the slip direction d = V / sqrt(|V|^2 + eps^2), m/s
+SLIP_EPS = 1e-6
+
+try:  # optional JIT
+    import numba as _numba
+    HAVE_NUMBA = True
+except Exception:  # pragma: no cover - exercised only without numba
+    _numba = None
+    HAVE_NUMBA = False
+
+
+def contact_grid(p: BrakeParams, M_r=16, M_theta=40):
+    """Midpoint grid of the pad sector (Eq. 51).
+
+    Returns
+    -------
+    r, theta, W : ndarray (M_r, M_theta)
+        Radii (m), angles (rad) and weights r dr dtheta (m^2).
+    """
+    if int(M_r) != M_r or M_r < 1:
+        raise ValueError(f"grid_r = {M_r!r} is outside the allowed range: an integer >= 1")
+    if int(M_theta) != M_theta or M_theta < 1:
+        raise ValueError(f"grid_theta = {M_theta!r} is outside the allowed range: an integer >= 1")
+    pad = p.pads
+    dr = (pad.r_o - pad.r_i) / M_r
+    dth = pad.theta_c / M_theta
+    r1 = pad.r_i + (np.arange(M_r) + 0.5) * dr
+    t1 = -0.5 * pad.theta_c + (np.arange(M_theta) + 0.5) * dth
+    r, th = np.meshgrid(r1, t1, indexing="ij")
+    return r, th, r * dr * dth
+
+
+_SCALARS = ("n", "hh", "k_c", "law", "mu_c", "mu_s", "mu_k", "be1", "be2", "eps", "unilateral")
+
+
+def _make_numba_kernels():
+    # fast-math without the no-NaN/no-Inf assumptions, so that failures stay visible
+    fm = {"nsz", "arcp", "contract", "afn", "reassoc"}
+    face = _numba.njit(cache=True, fastmath=fm, inline="always")(face_terms)
+
+    @_numba.njit(cache=True, fastmath=fm)
+    def rhs(x, out, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, law, mu_c, mu_s, mu_k,
+            be1, be2, eps, unilateral, wn, zeta):
+        a1, a2, v1, v2 = x[0], x[1], x[2], x[3]
+        Q1 = 0.0
+        Q2 = 0.0
+        for i in range(c.shape[0]):
+            ci, si = c[i], s[i]
+            A = ci * a1 + si * a2
+            B = -si * a1 + ci * a2
+            Ad = ci * v1 + si * v2
+            Bd = -si * v1 + ci * v2
+            xa, xb, tq, Vn, mu, Nf = face(1.0, A, B, Ad, Bd, R0[i], R1[i], R2[i], r[i], n, hh, Om, p_o,
+                                          k_c, law, mu_c, mu_s, mu_k, be1, be2, eps, unilateral)
+            ya, yb, tq, Vn, mu, Nf = face(-1.0, A, B, Ad, Bd, R0[i], R1[i], R2[i], r[i], n, hh, Om, p_o,
+                                          k_c, law, mu_c, mu_s, mu_k, be1, be2, eps, unilateral)
+            XA = xa + ya
+            XB = xb + yb
+            Q1 += W[i] * (XA * ci - XB * si)
+            Q2 += W[i] * (XA * si + XB * ci)
+        k = wn * wn - n * n * Om * Om
+        out[0] = v1
+        out[1] = v2
+        out[2] = -2.0 * zeta * wn * v1 - 2.0 * n * Om * v2 - k * a1 + Q1
+        out[3] = -2.0 * zeta * wn * v2 + 2.0 * n * Om * v1 - k * a2 + Q2
+
+    @_numba.njit(cache=True)
+    def rk4(x, dt, nsub, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, law, mu_c, mu_s, mu_k,
+            be1, be2, eps, unilateral, wn, zeta):
+        y = x.copy()
+        k1 = np.empty(4)
+        k2 = np.empty(4)
+        k3 = np.empty(4)
+        k4 = np.empty(4)
+        tmp = np.empty(4)
+        for _ in range(nsub):
+            rhs(y, k1, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, law, mu_c, mu_s, mu_k, be1, be2, eps,
+                unilateral, wn, zeta)
+            for j in range(4):
+                tmp[j] = y[j] + 0.5 * dt * k1[j]
+            rhs(tmp, k2, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, law, mu_c, mu_s, mu_k, be1, be2, eps,
+                unilateral, wn, zeta)
+            for j in range(4):
+                tmp[j] = y[j] + 0.5 * dt * k2[j]
+            rhs(tmp, k3, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, law, mu_c, mu_s, mu_k, be1, be2, eps,
+                unilateral, wn, zeta)
+            for j in range(4):
+                tmp[j] = y[j] + dt * k3[j]
+            rhs(tmp, k4, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, law, mu_c, mu_s, mu_k, be1, be2, eps,
+                unilateral, wn, zeta)
+            for j in range(4):
+                y[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+            if not (math.isfinite(y[0]) and math.isfinite(y[1]) and math.isfinite(y[2]) and math.isfinite(y[3])):
+                break
+        return y
+
+    return rhs, rk4
+
+
+_NB = None
+
+
+def _numba_kernels():
+    global _NB
+    if _NB is None:
+        _NB = _make_numba_kernels()
+    return _NB
+
+
+class ContactModel:
+    """Right-hand side of the nonlinear one-doublet model on a contact grid.
+
+    Parameters
+    ----------
+    params : BrakeParams
+        Parameters; ``params.pads.p_o`` is only a default, p_o and Omega are
+        passed per call (they are the FMU inputs).
+    grid : (int, int)
+        M_r x M_theta (paper: 16 x 40).
+    contact : {"bilateral", "unilateral"}
+        "bilateral" (paper): pad springs also act in tension; "unilateral":
+        a face whose local pressure p_o + k_c u_z would be tensile separates
+        (no normal, friction or spring force there).
+    backend : {"auto", "numba", "numpy"}
+    """
+
+    def __init__(self, params: BrakeParams, grid=(16, 40), contact="bilateral", backend="auto"):
+        if contact not in ("bilateral", "unilateral"):
+            raise ValueError(f"contact = {contact!r} is outside the allowed set {{'bilateral', 'unilateral'}}")
+        if backend not in ("auto", "numba", "numpy"):
+            raise ValueError(f"backend = {backend!r} is outside the allowed set {{'auto', 'numba', 'numpy'}}")
+        if backend == "numba" and not HAVE_NUMBA:
+            raise ValueError("backend = 'numba' requested but numba is not installed")
+        self.backend = ("numba" if HAVE_NUMBA else "numpy") if backend == "auto" else backend
+        self.params = params
+        self.contact = contact
+        self.grid = (int(grid[0]), int(grid[1]))
+        self.mode = plate_mode(params.disc, params.n)
+        r, th, W = contact_grid(params, *self.grid)
+        self.r2d, self.theta2d = r, th
+        n = params.n
+        self.r = np.ascontiguousarray(r.ravel())
+        self.theta = np.ascontiguousarray(th.ravel())
+        self.W = np.ascontiguousarray(W.ravel())
+        self.c = np.cos(n * self.theta)
+        self.s = np.sin(n * self.theta)
+        self.R0, self.R1, self.R2 = (np.ascontiguousarray(self.mode.R(self.r, k)) for k in range(3))
+        fr = params.friction
+        self.kw = dict(n=float(n), hh=0.5 * params.disc.h, k_c=params.pads.k_c, law=int(fr.law),
+                       mu_c=fr.mu, mu_s=fr.mu_s, mu_k=fr.mu_k, be1=fr.beta1, be2=fr.beta2,
+                       eps=SLIP_EPS, unilateral=(contact == "unilateral"))
+        self.wn = self.mode.omega
+        self.zeta = params.zeta
+        if fr.law == FRICTION_CONSTANT:
+            self.v_stick = 0.0
+        else:
+            self.v_stick = friction_curve_extremum(fr, v_max=max(50.0, 10.0 / max(fr.beta2, 1e-3)))["v_peak"]
+        self._args_tail = None
+
+    # -- numpy reference --------------------------------------------------------------
+    def point_terms(self, x, p_o, Omega):
+        """Per-point, per-face arrays (2, M_r*M_theta) of q1, q2, torque, |V|, mu, N."""
+        a1, a2, v1, v2 = (float(v) for v in x)
+        c, s = self.c, self.s
+        A, B = c * a1 + s * a2, -s * a1 + c * a2
+        Ad, Bd = c * v1 + s * v2, -s * v1 + c * v2
+        k = self.kw
+        res = []
+        for sg in (1.0, -1.0):
+            XA, XB, tq, Vn, mu, N = face_terms(
+                sg, A, B, Ad, Bd, self.R0, self.R1, self.R2, self.r, k["n"], k["hh"], float(Omega),
+                float(p_o), k["k_c"], k["law"], k["mu_c"], k["mu_s"], k["mu_k"], k["be1"], k["be2"], k["eps"],
+                k["unilateral"])
+            res.append((self.W * (XA * c - XB * s), self.W * (XA * s + XB * c), self.W * tq, Vn, mu, N))
+        return [np.stack([res[0][j], res[1][j]]) for j in range(6)]
+
+    def _linear_part(self, x, Q1, Q2, Omega):
+        a1, a2, v1, v2 = x
+        n, wn, z = self.params.n, self.wn, self.zeta
+        k = wn * wn - n * n * Omega * Omega
+        return np.array([v1, v2, -2 * z * wn * v1 - 2 * n * Omega * v2 - k * a1 + Q1,
+                         -2 * z * wn * v2 + 2 * n * Omega * v1 - k * a2 + Q2])
+
+    def rhs_numpy(self, x, p_o, Omega):
+        """Right-hand side x' = f(x) with the numpy backend."""
+        q1, q2 = self.point_terms(x, p_o, Omega)[:2]
+        return self._linear_part(np.asarray(x, dtype=float), q1.sum(), q2.sum(), Omega)
+
+    # -- fast path ------------------------------------------------------------------------
+    def _nb_args(self, p_o, Omega):
+        k = self.kw
+        return (self.c, self.s, self.R0, self.R1, self.R2, self.r, self.W, k["n"], k["hh"], float(Omega),
+                float(p_o), k["k_c"], k["law"], k["mu_c"], k["mu_s"], k["mu_k"], k["be1"], k["be2"], k["eps"],
+                k["unilateral"], self.wn, self.zeta)
+
+    def rhs(self, x, p_o, Omega, out=None):
+        """Right-hand side with the selected backend; ``x`` and ``out`` are float arrays (4,)."""
+        if self.backend == "numpy":
+            res = self.rhs_numpy(x, p_o, Omega)
+            if out is not None:
+                out[:] = res
+                return out
+            return res
+        if out is None:
+            out = np.empty(4)
+        _numba_kernels()[0](np.asarray(x, dtype=float), out, *self._nb_args(p_o, Omega))
+        return out
+
+    def integrate_rk4(self, x, dt, nsub, p_o, Omega):
+        """``nsub`` classical RK4 steps of size ``dt`` (s) with inputs held; returns the new state."""
+        x = np.asarray(x, dtype=float)
+        if self.backend == "numba":
+            return _numba_kernels()[1](x, float(dt), int(nsub), *self._nb_args(p_o, Omega))
+        y = x.copy()
+        f = lambda z: self.rhs_numpy(z, p_o, Omega)  # noqa: E731
+        for _ in range(int(nsub)):
+            k1 = f(y)
+            k2 = f(y + 0.5 * dt * k1)
+            k3 = f(y + 0.5 * dt * k2)
+            k4 = f(y + dt * k3)
+            y = y + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+            if not np.all(np.isfinite(y)):
+                break
+        return y
+
+    # -- stress-field outputs -------------------------------------------------------------------
+    def stress_outputs(self, x, p_o, Omega):
+        """Brake torque (N m, both faces) and stick fraction (area fraction, both faces)."""
+        q1, q2, tq, Vn, mu, N = self.point_terms(x, p_o, Omega)
+        if self.v_stick > 0:
+            stick = float(np.sum((Vn < self.v_stick) * self.W) / (2 * self.W.sum()))
+        else:
+            stick = 0.0
+        return {"brake_torque": float(tq.sum()), "stick_fraction": stick,
+                "tension_fraction": float(np.sum((N < 0) * self.W) / (2 * self.W.sum()))}
+
+    def fields(self, x, p_o, Omega):
+        """Full per-point fields on the (2, M_r, M_theta) grid (face 0 = top) for analysis."""
+        q1, q2, tq, Vn, mu, N = self.point_terms(x, p_o, Omega)
+        shp = (2,) + self.grid
+        return {"slip_speed": Vn.reshape(shp), "mu": mu.reshape(shp), "N": N.reshape(shp),
+                "torque_density": tq.reshape(shp), "r": self.r2d, "theta": self.theta2d}
+
+    def jacobian(self, x, p_o, Omega, step=1e-9):
+        """Central finite-difference Jacobian of :meth:`rhs_numpy` (4 x 4).
+
+        ``step`` is the perturbation of a1, a2 (m kg^1/2); rates use step * omega_n.
+        """
+        x = np.asarray(x, dtype=float)
+        J = np.zeros((4, 4))
+        scale = np.array([step, step, step * self.wn, step * self.wn])
+        for j in range(4):
+            e = np.zeros(4)
+            e[j] = scale[j]
+            J[:, j] = (self.rhs_numpy(x + e, p_o, Omega) - self.rhs_numpy(x - e, p_o, Omega)) / (2 * scale[j])
+        return J

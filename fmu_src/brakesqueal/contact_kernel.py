@@ -1,0 +1,110 @@
+"""Point-wise contact mechanics of one pad face (Eqs 2-19, 25-28), single source.
+
+:func:`face_terms` is written in plain arithmetic so that the same source runs
+vectorised on numpy arrays (the reference backend) and compiled on scalars by
+numba (the fast backend); the two therefore agree to round-off.
+
+Kinematics are kept consistently to second order in the modal amplitudes
+(Eqs 9-13: first-order Taylor shift with Delta r, Delta theta of first order),
+while the normalisations of Eqs (8) and (16), the normal force of Eq. (18) and
+the friction law of Eq. (19) are evaluated exactly.  See docs/derivation.md.
+
+Symbols (all SI): ``sg`` = +1 top face / -1 bottom face; ``A = cos(n th) a1 +
+sin(n th) a2``, ``B = -sin(n th) a1 + cos(n th) a2`` and their rates ``Ad, Bd``;
+``R0, R1, R2`` = R_n, R_n', R_n'' at the point (m kg^-1/2 m^-k); ``c, s`` =
+cos, sin(n th); ``r`` radius (m); ``W`` = r dr dth quadrature weight (m^2).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["face_terms"]
+
+
+def face_terms(sg, A, B, Ad, Bd, R0, R1, R2, r, n, hh, Om, p_o, k_c,
+               law, mu_c, mu_s, mu_k, be1, be2, eps, unilateral):
+    """Contact terms of one face at one (or every) grid point.
+
+    Returns
+    -------
+    XA, XB : projections of the generalised force density on the modal
+        shape factors, so that the forces on (a1, a2) are W (XA c - XB s) and
+        W (XA s + XB c); units N m^-2 per m kg^1/2 (1/s^2 per unit modal mass
+        after integration).
+    tq : brake-torque density -r f_theta, N/m (times W gives N m)
+    Vn : slip speed |V_slip|, m/s
+    mu : friction coefficient, 1
+    Nf : normal stress N of Eq. (18) (negative = tension), Pa
+    """
+    eta = sg * hh
+    n2 = n * n
+    # displacement fields and their theta/r derivatives
+    w = R0 * A
+    wr = R1 * A
+    wrr = R2 * A
+    wt = n * R0 * B
+    wrt = n * R1 * B
+    wtt = -n2 * R0 * A
+    wrrt = n * R2 * B
+    wrtt = -n2 * R1 * A
+    wttt = -n2 * n * R0 * B
+    # velocity fields (partial time derivative at a fixed point of the pad)
+    vdr = R1 * Ad
+    vdrr = R2 * Ad
+    vdt = n * R0 * Bd
+    vdrt = n * R1 * Bd
+    vdtt = -n2 * R0 * Ad
+    ir = 1.0 / r
+    ir2 = ir * ir
+    # Taylor shift of the contact point, Eqs (12)-(13)
+    dr_ = eta * wr
+    dth = eta * wt * ir2
+    # shifted normal gradient (Eq. 11), in-plane part; in-plane u' = eta * g (Eq. 9)
+    gr = -wr - wrr * dr_ + (-wrt + wt * ir) * dth
+    gt = -wt * ir + (-wrt * ir + wt * ir2) * dr_ + (-wtt * ir - wr) * dth
+    uz = w + 0.5 * eta * (wr * wr + wt * wt * ir2)
+    # material rates (d/dt + Om d/dtheta) of w_r and w_theta
+    mr = vdr + Om * wrt
+    mt = vdt + Om * wtt
+    P = -mr + Om * wt * ir
+    Qt = -mt * ir - Om * wr
+    Pr = -(vdrr + Om * wrrt) + Om * (wrt * ir - wt * ir2)
+    Pt = -(vdrt + Om * wrtt) + Om * wtt * ir
+    Qr = -(vdrt + Om * wrtt) * ir + mt * ir2 - Om * wrr
+    Qtt = -(vdtt + Om * wttt) * ir - Om * wrt
+    e2 = eta * eta
+    # slip velocity V_a' - V_b' (Eqs 6, 10, 16, 17)
+    Vr = -eta * mr + e2 * (Pr * wr + (Pt - Qt) * wt * ir2)
+    Vt = r * Om - eta * mt * ir + e2 * (Qr * wr + (Qtt + P) * wt * ir2)
+    Vz = Om * wt - eta * (wr * vdr + wt * vdt * ir2)
+    V2 = Vr * Vr + Vt * Vt + Vz * Vz
+    Vn = np.sqrt(V2)
+    iV = 1.0 / np.sqrt(V2 + eps * eps)
+    # friction coefficient, Eq. (19) or constant
+    if law == 0:
+        mu = mu_c + 0.0 * Vn
+    else:
+        mu = (1.0 - np.exp(-be2 * Vn)) * (mu_k + (mu_s - mu_k) * np.exp(-be1 * Vn))
+    # unit normal n_a' (Eq. 8)
+    ig = 1.0 / np.sqrt(gr * gr + gt * gt + 1.0)
+    # normal force, Eq. (18), for either face
+    Pf = p_o + sg * k_c * uz
+    chi = 1.0 + 0.0 * Pf
+    if unilateral:
+        chi = (Pf > 0.0) * 1.0
+    muv = mu * iV
+    Nf = chi * Pf / (ig + sg * muv * Vz)
+    fr = -Nf * (sg * gr * ig + muv * Vr)
+    ft = -Nf * (sg * gt * ig + muv * Vt)
+    # shape factors of d(g_r)/da, d(g_t)/da, d(u_z)/da on (A_m, B_m) = d(A, B)/da_m
+    GA = -R1 - eta * (R2 * wr + wrr * R1)
+    GB = eta * n * ((R0 * ir - R1) * wt + (wt * ir - wrt) * R0) * ir2
+    TA = -eta * (wrt * R1 * ir - n2 * R0 * wt * ir2 * ir)
+    TB = -n * R0 * ir - eta * n * (R1 * wr * ir + wtt * R0 * ir2 * ir)
+    ZA = R0 + eta * wr * R1
+    ZB = eta * n * wt * R0 * ir2
+    # virtual work (Eq. 25, in-plane part) and contact strain energy (Eq. 26)
+    XA = eta * (fr * GA + ft * TA) - chi * (k_c * uz * ZA + sg * p_o * R0)
+    XB = eta * (fr * GB + ft * TB) - chi * k_c * uz * ZB
+    tq = -r * ft
+    return XA, XB, tq, Vn, mu, Nf
