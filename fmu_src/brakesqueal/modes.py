@@ -195,8 +195,9 @@ def ritz_modes(disc: DiscParams, n: int, n_terms: int = 18, n_modes: int = 3):
     M = disc.mass_per_area * th * np.einsum("m,mi,mj->ij", wr, f, f)
     evals, evecs = linalg.eigh(K, M)
     omegas = np.sqrt(evals[:n_modes])
-    vecs = evecs[:, :n_modes]
-    # eigh normalises v^T M v = 1 with M = rho h pi int phi phi r dr: already mass-normalised
+    # eigh normalises v^T M v = 1 with M = rho h th int phi phi r dr; th = 2 pi for n = 0,
+    # so rescale to the documented rho h pi int R^2 r dr = 1 (same as BesselMode)
+    vecs = evecs[:, :n_modes] * math.sqrt(th / math.pi)
 
     def shapes(rq, j):
         xr = 2 * (np.asarray(rq, dtype=float) - a_i) / L - 1
