@@ -18,7 +18,32 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["face_terms"]
+__all__ = ["face_terms", "fexp"]
+
+_EXP_CLAMP = -60.0
+
+
+def fexp(x):
+    """exp(x) for x <= 0 by scaling and squaring, vectorisable by LLVM.
+
+    exp(x) = p(x / 256)^256 with a degree-11 Taylor polynomial p; arguments
+    below -60 are clamped (exp(-60) < 1e-26, far below every use here).
+    Relative error below 1e-13 on [-60, 0].
+    """
+    # branch-free clamp max(x, -60) that works for scalars and arrays
+    y = 0.5 * (x + _EXP_CLAMP + abs(x - _EXP_CLAMP)) * (1.0 / 256.0)
+    p = 1.0 + y * (1.0 + y * (1.0 / 2.0 + y * (1.0 / 6.0 + y * (1.0 / 24.0 + y * (1.0 / 120.0 + y * (
+        1.0 / 720.0 + y * (1.0 / 5040.0 + y * (1.0 / 40320.0 + y * (1.0 / 362880.0 + y * (
+            1.0 / 3628800.0 + y * (1.0 / 39916800.0)))))))))))
+    p = p * p  # eight squarings, unrolled so that LLVM can vectorise callers' loops
+    p = p * p
+    p = p * p
+    p = p * p
+    p = p * p
+    p = p * p
+    p = p * p
+    p = p * p
+    return p
 
 
 def face_terms(sg, A, B, Ad, Bd, R0, R1, R2, r, n, hh, Om, p_o, k_c,
@@ -84,7 +109,7 @@ def face_terms(sg, A, B, Ad, Bd, R0, R1, R2, r, n, hh, Om, p_o, k_c,
     if law == 0:
         mu = mu_c + 0.0 * Vn
     else:
-        mu = (1.0 - np.exp(-be2 * Vn)) * (mu_k + (mu_s - mu_k) * np.exp(-be1 * Vn))
+        mu = (1.0 - fexp(-be2 * Vn)) * (mu_k + (mu_s - mu_k) * fexp(-be1 * Vn))
     # unit normal n_a' (Eq. 8)
     ig = 1.0 / np.sqrt(gr * gr + gt * gt + 1.0)
     # normal force, Eq. (18), for either face
