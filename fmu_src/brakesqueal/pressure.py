@@ -1,0 +1,156 @@
+"""Brake-pressure commands p_o(t) for the pad pre-stress input of the brake (Pa).
+
+Two profiles, both callables ``p(t)`` accepting a float or an array of times
+(s) and returning Pa:
+
+* :class:`RampHold` - zero until ``t_start``, a linear ramp to ``p_hold`` over
+  ``t_ramp``, then held (the usual "driver presses the pedal" command);
+* :class:`TablePressure` - piecewise-linear (or piecewise-constant) through
+  (time, pressure) points, held constant outside the table.
+
+``p_o`` is the pad pre-stress of the paper (Table 1: N_o = p_o A_c = 2000 N,
+i.e. p_o = 363.7 kPa); :func:`pressure_for_load` converts a pad load.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .params import PadParams, check_range
+
+__all__ = ["RampHold", "TablePressure", "pressure_for_load", "as_profile", "P_TABLE1"]
+
+#: Table-1 pre-stress, N_o / A_c with N_o = 2000 N, Pa
+P_TABLE1 = PadParams().p_o
+
+
+def pressure_for_load(N_o, pads: PadParams = None):
+    """Pre-stress (Pa) that gives a pad normal load ``N_o`` (N): N_o / A_c."""
+    pads = PadParams() if pads is None else pads
+    return check_range("N_o", N_o, 0.0, None, lo_open=False, unit="N") / pads.area
+
+
+class RampHold:
+    """Ramp-and-hold pressure command.
+
+    Parameters
+    ----------
+    p_hold : float
+        Held pressure, Pa (>= 0).
+    t_ramp : float
+        Ramp duration, s (>= 0; 0 = step).
+    t_start : float
+        Start of the ramp, s.
+    p_start : float
+        Pressure before and at the start of the ramp, Pa.
+    """
+
+    kind = "ramp-hold"
+
+    def __init__(self, p_hold=P_TABLE1, t_ramp=0.02, t_start=0.0, p_start=0.0):
+        self.p_hold = check_range("p_hold", p_hold, 0.0, 1e9, lo_open=False, unit="Pa")
+        self.t_ramp = check_range("t_ramp", t_ramp, 0.0, 1e6, lo_open=False, unit="s")
+        self.t_start = check_range("t_start", t_start, -1e6, 1e6, unit="s")
+        self.p_start = check_range("p_start", p_start, 0.0, 1e9, lo_open=False, unit="Pa")
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        if self.t_ramp > 0.0:
+            f = np.clip((t - self.t_start) / self.t_ramp, 0.0, 1.0)
+        else:
+            f = (t >= self.t_start).astype(float)
+        out = self.p_start + (self.p_hold - self.p_start) * f
+        return float(out) if out.ndim == 0 else out
+
+    def to_dict(self):
+        """JSON-serialisable description."""
+        return {"kind": self.kind, "p_hold_Pa": self.p_hold, "t_ramp_s": self.t_ramp,
+                "t_start_s": self.t_start, "p_start_Pa": self.p_start}
+
+    def __repr__(self):
+        return (f"RampHold(p_hold={self.p_hold!r}, t_ramp={self.t_ramp!r}, t_start={self.t_start!r}, "
+                f"p_start={self.p_start!r})")
+
+
+class TablePressure:
+    """Tabulated pressure command.
+
+    Parameters
+    ----------
+    times : sequence of float
+        Strictly increasing times, s.
+    pressures : sequence of float
+        Pressures at ``times``, Pa (>= 0).
+    interpolation : {"linear", "previous"}
+        Linear interpolation or zero-order hold (value of the last point at or
+        before t).  Outside the table the end values are held.
+    """
+
+    kind = "table"
+
+    def __init__(self, times, pressures, interpolation="linear"):
+        t = np.asarray(times, dtype=float).ravel()
+        p = np.asarray(pressures, dtype=float).ravel()
+        if t.size < 1 or t.shape != p.shape:
+            raise ValueError("times and pressures must be non-empty and of equal length")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(p))):
+            raise ValueError("times and pressures must be finite")
+        if np.any(np.diff(t) <= 0):
+            raise ValueError("times must be strictly increasing")
+        if np.any(p < 0) or np.any(p > 1e9):
+            raise ValueError("pressures must lie in [0, 1e9] Pa")
+        if interpolation not in ("linear", "previous"):
+            raise ValueError(f"interpolation = {interpolation!r} is outside the allowed set "
+                             "{'linear', 'previous'}")
+        self.times, self.pressures, self.interpolation = t, p, interpolation
+
+    @classmethod
+    def from_csv(cls, path, interpolation="linear"):
+        """Read a two-column CSV file (time in s, pressure in Pa; '#' comments and
+        a non-numeric header line are skipped)."""
+        rows = []
+        with open(path, encoding="utf-8") as fh:
+            for line in fh:
+                line = line.split("#", 1)[0].strip()
+                if not line:
+                    continue
+                parts = [s for s in line.replace(";", ",").replace("\t", ",").split(",") if s.strip()]
+                try:
+                    rows.append((float(parts[0]), float(parts[1])))
+                except (ValueError, IndexError):
+                    if rows:
+                        raise ValueError(f"bad line in {path}: {line!r}") from None
+        if not rows:
+            raise ValueError(f"no (time, pressure) rows in {path}")
+        t, p = zip(*rows)
+        return cls(t, p, interpolation)
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        if self.interpolation == "linear":
+            out = np.interp(t, self.times, self.pressures)
+        else:
+            i = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, self.times.size - 1)
+            out = self.pressures[i]
+        out = np.asarray(out, dtype=float)
+        return float(out) if out.ndim == 0 else out
+
+    @property
+    def p_hold(self):
+        """Final (held) pressure, Pa."""
+        return float(self.pressures[-1])
+
+    def to_dict(self):
+        """JSON-serialisable description."""
+        return {"kind": self.kind, "times_s": self.times.tolist(), "pressures_Pa": self.pressures.tolist(),
+                "interpolation": self.interpolation}
+
+    def __repr__(self):
+        return f"TablePressure({self.times.tolist()!r}, {self.pressures.tolist()!r}, {self.interpolation!r})"
+
+
+def as_profile(p):
+    """Turn a number (constant Pa), a profile, or any callable of t into a profile callable."""
+    if callable(p):
+        return p
+    v = check_range("p_o", p, 0.0, 1e9, lo_open=False, unit="Pa")
+    return TablePressure([0.0], [v], "previous")
