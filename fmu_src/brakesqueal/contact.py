@@ -130,7 +130,36 @@ def _make_numba_kernels(law, unilateral):
                 break
         return y
 
-    return rhs, rk4
+    @_numba.njit(cache=False, error_model="numpy")
+    def lawson(x, dt, nsub, L, Ph, Pf, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k,
+               be1, be2, eps, wn, zeta):
+        y = x.copy()
+        k1 = np.empty(4)
+        k2 = np.empty(4)
+        k3 = np.empty(4)
+        k4 = np.empty(4)
+        tmp = np.empty(4)
+        t2 = np.empty(4)
+        for _ in range(nsub):
+            # k1 = g(y), g(z) = f(z) - L z
+            rhs(y, k1, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k, be1, be2, eps, wn, zeta)
+            k1 -= L @ y
+            tmp[:] = Ph @ (y + 0.5 * dt * k1)
+            rhs(tmp, k2, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k, be1, be2, eps, wn, zeta)
+            k2 -= L @ tmp
+            tmp[:] = Ph @ y + 0.5 * dt * k2
+            rhs(tmp, k3, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k, be1, be2, eps, wn, zeta)
+            k3 -= L @ tmp
+            t2[:] = Ph @ k3
+            tmp[:] = Pf @ y + dt * t2
+            rhs(tmp, k4, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k, be1, be2, eps, wn, zeta)
+            k4 -= L @ tmp
+            y[:] = Pf @ y + dt / 6.0 * (Pf @ k1 + 2.0 * (Ph @ (k2 + k3)) + k4)
+            if not (math.isfinite(y[0]) and math.isfinite(y[1]) and math.isfinite(y[2]) and math.isfinite(y[3])):
+                break
+        return y
+
+    return rhs, rk4, lawson
 
 
 _NB = {}
@@ -191,7 +220,7 @@ class ContactModel:
             self.v_stick = 0.0
         else:
             self.v_stick = friction_curve_extremum(fr, v_max=max(50.0, 10.0 / max(fr.beta2, 1e-3)))["v_peak"]
-        self._args_tail = None
+        self._lawson_cache = {}
 
     # -- numpy reference --------------------------------------------------------------
     def point_terms(self, x, p_o, Omega):
@@ -258,6 +287,57 @@ class ContactModel:
             if not np.all(np.isfinite(y)):
                 break
         return y
+
+    def lawson_operators(self, dt, p_o, Omega):
+        """(L, exp(L dt/2), exp(L dt)) with L the linearisation of Eq. 36 at (p_o, Omega)."""
+        key = (float(dt), float(p_o), float(Omega))
+        ops = self._lawson_cache.get(key)
+        if ops is None:
+            from scipy.linalg import expm
+            from .linear import linear_coefficients, state_matrix
+            if len(self._lawson_cache) > 64:
+                self._lawson_cache.clear()
+            L = state_matrix(linear_coefficients(self.params.updated(p_o=p_o), Omega))
+            ops = (np.ascontiguousarray(L), np.ascontiguousarray(expm(0.5 * dt * L)),
+                   np.ascontiguousarray(expm(dt * L)))
+            self._lawson_cache[key] = ops
+        return ops
+
+    def integrate_lawson(self, x, dt, nsub, p_o, Omega):
+        """``nsub`` integrating-factor (Lawson) RK4 steps of size ``dt`` (s), inputs held.
+
+        The linearised motion x' = L x (Eq. 36 at the current p_o, Omega) is
+        integrated exactly by matrix exponentials and classical RK4 is applied
+        to the remainder f(x) - L x.  Because the stiff, fast linear part is
+        exact, 20 steps per squeal period give the limit-cycle amplitude to
+        about 1e-4 (RK4 needs about 40; see benchmarks/bench_rhs.py).
+        """
+        x = np.asarray(x, dtype=float)
+        L, Ph, Pf = self.lawson_operators(dt, p_o, Omega)
+        if self.backend == "numba":
+            return _numba_kernels(self.kw["law"], self.kw["unilateral"])[2](
+                x, float(dt), int(nsub), L, Ph, Pf, *self._nb_args(p_o, Omega))
+        y = x.copy()
+
+        def g(z):
+            return self.rhs_numpy(z, p_o, Omega) - L @ z
+        for _ in range(int(nsub)):
+            k1 = g(y)
+            k2 = g(Ph @ (y + 0.5 * dt * k1))
+            k3 = g(Ph @ y + 0.5 * dt * k2)
+            k4 = g(Pf @ y + dt * (Ph @ k3))
+            y = Pf @ y + dt / 6.0 * (Pf @ k1 + 2.0 * (Ph @ (k2 + k3)) + k4)
+            if not np.all(np.isfinite(y)):
+                break
+        return y
+
+    def integrate(self, x, dt, nsub, p_o, Omega, method="lawson"):
+        """Advance ``nsub`` steps of ``dt`` with ``method`` in {"lawson", "rk4"}."""
+        if method == "lawson":
+            return self.integrate_lawson(x, dt, nsub, p_o, Omega)
+        if method == "rk4":
+            return self.integrate_rk4(x, dt, nsub, p_o, Omega)
+        raise ValueError(f"method = {method!r} is outside the allowed set {{'lawson', 'rk4'}}")
 
     # -- stress-field outputs -------------------------------------------------------------------
     def stress_outputs(self, x, p_o, Omega):

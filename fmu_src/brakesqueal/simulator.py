@@ -6,7 +6,8 @@ held constant over a step.  ``step(h)`` lands exactly on t + h by sub-stepping
 with an internal step no larger than ``max_internal_step``:
 
 * linear model (Eq. 36): exact discretisation x(t+dt) = expm(A dt) x(t);
-* nonlinear contact model (Eqs 1-28): classical RK4 on the contact-grid RHS.
+* nonlinear contact model (Eqs 1-28): integrating-factor (Lawson) RK4 on the
+  contact-grid RHS (exact for its linearisation), or classical RK4.
 
 A failed step (non-finite state) raises ``FloatingPointError`` and leaves the
 state untouched.  ``get_state``/``set_state`` cover every piece of state.
@@ -60,8 +61,11 @@ class BrakeSimulator:
     x0 : sequence of 4 floats
         Initial (a1, a2, a1', a2').
     max_internal_step : float or None
-        Largest internal step, s.  Default: 1/40 of the squeal period for the
-        nonlinear model, 1/8 of it for the (exact) linear model.
+        Largest internal step, s.  Default: 1/20 of the natural period for the
+        nonlinear model with the Lawson scheme (1/40 with RK4), 1/8 of it for
+        the (exact) linear model.
+    integrator : {"lawson", "rk4"}
+        Scheme of the nonlinear model.
     grid : (int, int)
         Contact grid M_r x M_theta of the nonlinear model.
     contact : {"bilateral", "unilateral"}
@@ -71,7 +75,8 @@ class BrakeSimulator:
     """
 
     def __init__(self, params: BrakeParams, nonlinear=False, Omega=0.0, x0=(0.0, 0.0, 0.0, 0.0),
-                 max_internal_step=None, grid=(16, 40), contact="bilateral", probe=None, backend="auto"):
+                 max_internal_step=None, grid=(16, 40), contact="bilateral", probe=None, backend="auto",
+                 integrator="lawson"):
         self.params = params
         self.nonlinear = bool(nonlinear)
         self.grid = (int(grid[0]), int(grid[1]))
@@ -79,8 +84,11 @@ class BrakeSimulator:
         from .modes import plate_mode
         self.mode = plate_mode(params.disc, params.n)
         period = 2 * math.pi / self.mode.omega
+        if integrator not in ("lawson", "rk4"):
+            raise ValueError(f"integrator = {integrator!r} is outside the allowed set {{'lawson', 'rk4'}}")
+        self.integrator = integrator
         if max_internal_step is None:
-            max_internal_step = period / (40.0 if self.nonlinear else 8.0)
+            max_internal_step = period / ((20.0 if integrator == "lawson" else 40.0) if self.nonlinear else 8.0)
         self.max_internal_step = check_range("max_internal_step", max_internal_step, 0.0, 1.0, unit="s")
         pr = params.pads.r_o if probe is None else probe[0]
         pth = PROBE_THETA_DEFAULT if probe is None else probe[1]
@@ -160,7 +168,7 @@ class BrakeSimulator:
         dt = h / n_sub
         x = self.x
         if self.nonlinear:
-            x = self._model.integrate_rk4(x, dt, n_sub, self.p_o, self.Omega)
+            x = self._model.integrate(x, dt, n_sub, self.p_o, self.Omega, self.integrator)
         else:
             P = self._linear_propagator(dt)
             for _ in range(n_sub):
