@@ -1,0 +1,282 @@
+#!/usr/bin/env python3
+"""Build the project's FMI 2.0 co-simulation FMUs: ``python build_fmu.py [--dest DIR]``.
+
+Every entry of :data:`MODELS` names a slave module in ``fmu_src/`` that exposes
+
+* ``MODEL_NAME``  - model identifier (the FMU is ``DEST/<MODEL_NAME>.fmu``),
+* ``VARIABLES``   - its :class:`fmu_vars.Var` table,
+* ``EXPERIMENT``  - its :class:`fmu_vars.Experiment`,
+* exactly one :class:`fmu_vars.TableSlave` subclass with that ``MODEL_NAME``, and optionally
+* ``reference_inputs()`` - a structured array (``time`` + input names) for ``<MODEL_NAME>_in.csv``.
+
+For each model the build
+
+1. runs pythonfmu's builder (the ``brakesqueal`` package, ``fmu_vars.py`` and a
+   ``requirements.txt`` go to ``resources/``),
+2. rewrites ``modelDescription.xml`` from the table (units, bounds, ModelStructure,
+   DefaultExperiment) and validates it against the FMI 2.0 XSD,
+3. compiles ``fmu_src/fmi2_status_shim.c`` as the FMU's linux64 binary in front of
+   pythonfmu's unmodified library (so logged errors become fmi2Error),
+4. fails unless ``fmpy.validation.validate_fmu`` reports no problem, and
+5. writes the cross-check files ``<MODEL_NAME>_ref.csv`` (default experiment,
+   driven by ``<MODEL_NAME>_in.csv`` when the model has inputs) and ``<MODEL_NAME>_ref.opt``.
+
+A listed module that does not exist or lacks an attribute stops the build with
+:class:`BuildError`; nothing is skipped.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import inspect
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent
+SRC = ROOT / "fmu_src"
+PACKAGE = SRC / "brakesqueal"
+SHIM_SOURCE = SRC / "fmi2_status_shim.c"
+#: file name of pythonfmu's library inside binaries/linux64/ (loaded by the shim)
+INNER_LIBRARY = "libpythonfmu-export.so"
+
+#: slave modules in fmu_src/, built in this order
+MODELS = ["discbrake_fmu"]
+
+REQUIREMENTS = """\
+# Python packages the FMU needs in the interpreter that runs it (pythonfmu deploy -f <fmu>)
+numpy>=1.22
+scipy>=1.8
+# optional, about 10x faster nonlinear contact model:
+# numba>=0.57
+"""
+
+CO_SIMULATION_OPTIONS = dict(
+    needsExecutionTool=True,
+    canHandleVariableCommunicationStepSize=True,
+    canInterpolateInputs=False,
+    canBeInstantiatedOnlyOncePerProcess=False,
+    canGetAndSetFMUstate=True,
+    canSerializeFMUstate=True,
+)
+
+#: RelTol written to the cross-check .opt file (the slaves use fixed-step schemes)
+REL_TOL = 1e-4
+
+if str(SRC) not in sys.path:
+    sys.path.insert(0, str(SRC))
+
+
+class BuildError(RuntimeError):
+    """The FMU could not be built or does not validate."""
+
+
+@dataclass
+class ModelSpec:
+    module_name: str
+    module: object
+    model_name: str
+    variables: tuple
+    experiment: object
+    slave_class: type
+    script: Path
+
+
+def discover(models=None):
+    """Import the listed slave modules and check their interface.
+
+    Parameters
+    ----------
+    models : list of str or None
+        Module names in ``fmu_src/`` (default :data:`MODELS`).
+
+    Returns
+    -------
+    list of ModelSpec
+
+    Raises
+    ------
+    BuildError
+        If a module file is missing or does not expose the interface.
+    """
+    from fmu_vars import TableSlave
+
+    specs = []
+    for name in (MODELS if models is None else models):
+        script = SRC / f"{name}.py"
+        if not script.is_file():
+            raise BuildError(f"slave module {script} listed in build_fmu.MODELS does not exist")
+        try:
+            module = importlib.import_module(name)
+        except Exception as e:
+            raise BuildError(f"importing slave module {script} failed: {type(e).__name__}: {e}") from e
+        for attr in ("MODEL_NAME", "VARIABLES", "EXPERIMENT"):
+            if not hasattr(module, attr):
+                raise BuildError(f"slave module {script} does not define {attr}")
+        classes = [c for _, c in inspect.getmembers(module, inspect.isclass)
+                   if issubclass(c, TableSlave) and c is not TableSlave
+                   and c.__module__ == module.__name__ and c.MODEL_NAME == module.MODEL_NAME]
+        if len(classes) != 1:
+            raise BuildError(f"slave module {script} must define exactly one TableSlave subclass with "
+                             f"MODEL_NAME = {module.MODEL_NAME!r}; found {[c.__name__ for c in classes]}")
+        cls = classes[0]
+        if tuple(cls.VARIABLES) != tuple(module.VARIABLES):
+            raise BuildError(f"{cls.__name__}.VARIABLES is not the module's VARIABLES table")
+        specs.append(ModelSpec(name, module, module.MODEL_NAME, tuple(module.VARIABLES), module.EXPERIMENT,
+                               cls, script))
+    names = [s.model_name for s in specs]
+    if len(set(names)) != len(names):
+        raise BuildError(f"duplicate MODEL_NAME in {names}")
+    return specs
+
+
+def _stage_package(tmp: Path) -> Path:
+    """Copy the brakesqueal package (Python sources only) for the FMU resources."""
+    dst = tmp / "brakesqueal"
+    shutil.copytree(PACKAGE, dst, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info"))
+    return dst
+
+
+def compile_shim(guid: str, out: Path) -> Path:
+    """Compile the status shim for this GUID into ``out`` (gcc)."""
+    cc = shutil.which("gcc") or shutil.which("cc")
+    if cc is None:
+        raise BuildError("gcc (or cc) is required to compile fmu_src/fmi2_status_shim.c")
+    cmd = [cc, "-shared", "-fPIC", "-O2", "-std=c99", "-fvisibility=hidden", "-Wall",
+           f"-DSHIM_GUID=\"{guid}\"", f"-DSHIM_INNER=\"{INNER_LIBRARY}\"",
+           "-o", str(out), str(SHIM_SOURCE), "-ldl", "-lpthread"]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise BuildError(f"compiling the status shim failed:\n{' '.join(cmd)}\n{r.stderr}")
+    return out
+
+
+def _check_platform():
+    if platform.system() != "Linux" or platform.machine() not in ("x86_64", "AMD64"):
+        raise BuildError(f"build_fmu.py builds the linux64 binary and needs a Linux x86_64 host "
+                         f"(this is {platform.system()} {platform.machine()})")
+
+
+def build_model(spec: ModelSpec, dest: Path) -> Path:
+    """Build, post-process and validate one FMU; return its path."""
+    from fmpy.validation import validate_fmu
+    from pythonfmu import FmuBuilder
+
+    from fmu_vars import postprocess_model_description, schema_errors
+
+    dest.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=f"build_{spec.model_name}_") as td:
+        tmp = Path(td)
+        req = tmp / "requirements.txt"
+        req.write_text(REQUIREMENTS)
+        pkg = _stage_package(tmp)
+        raw = FmuBuilder.build_FMU(spec.script, dest=tmp / "raw",
+                                   project_files=[pkg, SRC / "fmu_vars.py", req], **CO_SIMULATION_OPTIONS)
+        raw = Path(raw)
+        with zipfile.ZipFile(raw) as zf:
+            xml = zf.read("modelDescription.xml")
+        import pythonfmu
+        new_xml, guid = postprocess_model_description(
+            xml, spec.variables, spec.experiment, spec.model_name,
+            description=getattr(spec.slave_class, "DESCRIPTION", ""),
+            version=getattr(spec.slave_class, "VERSION", ""),
+            generation_tool=f"PythonFMU {pythonfmu.__version__} + brakesqueal build_fmu.py")
+        errs = schema_errors(new_xml)
+        if errs:
+            raise BuildError(f"{spec.model_name}: modelDescription.xml violates the FMI 2.0 schema:\n"
+                             + "\n".join(errs))
+        shim = compile_shim(guid, tmp / f"{spec.model_name}.so")
+        ident = spec.model_name
+        linux_bin = f"binaries/linux64/{ident}.so"
+        out = dest / f"{ident}.fmu"
+        with zipfile.ZipFile(raw) as zin, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
+            names = zin.namelist()
+            if linux_bin not in names:
+                raise BuildError(f"pythonfmu did not produce {linux_bin}")
+            for item in zin.infolist():
+                if item.filename == "modelDescription.xml":
+                    continue
+                data = zin.read(item.filename)
+                if item.filename == linux_bin:
+                    zout.writestr(f"binaries/linux64/{INNER_LIBRARY}", data)
+                    continue
+                zout.writestr(item.filename, data)
+            zout.writestr("modelDescription.xml", new_xml)
+            zout.write(shim, linux_bin)
+    problems = validate_fmu(str(out))
+    if problems:
+        raise BuildError(f"{out}: fmpy.validation.validate_fmu reported:\n" + "\n".join(problems))
+    return out
+
+
+def write_reference(spec: ModelSpec, fmu: Path, dest: Path):
+    """Write ``<name>_in.csv`` (if the model has inputs), ``<name>_ref.csv`` and ``<name>_ref.opt``."""
+    from fmpy import simulate_fmu
+    from fmpy.util import write_csv
+
+    ex = spec.experiment
+    name = spec.model_name
+    inputs = None
+    if hasattr(spec.module, "reference_inputs"):
+        inputs = spec.module.reference_inputs()
+        write_csv(str(dest / f"{name}_in.csv"), inputs)
+    res = simulate_fmu(str(fmu), start_time=ex.start_time, stop_time=ex.stop_time, output_interval=ex.step_size,
+                       input=inputs)
+    write_csv(str(dest / f"{name}_ref.csv"), res)
+    (dest / f"{name}_ref.opt").write_text(
+        f"StartTime, {ex.start_time!r}\nStopTime, {ex.stop_time!r}\nStepSize, {ex.step_size!r}\n"
+        f"RelTol, {REL_TOL!r}\n")
+
+
+def build(dest="dist", models=None):
+    """Build every model of :data:`MODELS` (or ``models``) into ``dest``.
+
+    Parameters
+    ----------
+    dest : str or Path
+        Output folder (created).
+    models : list of str or None
+        Slave module names; default :data:`MODELS`.
+
+    Returns
+    -------
+    dict
+        ``{MODEL_NAME: Path of the .fmu}``.
+
+    Raises
+    ------
+    BuildError
+    """
+    _check_platform()
+    dest = Path(dest).resolve()
+    out = {}
+    for spec in discover(models):
+        fmu = build_model(spec, dest)
+        write_reference(spec, fmu, dest)
+        out[spec.model_name] = fmu
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dest", default="dist", help="output folder (default: dist)")
+    ap.add_argument("--model", action="append", dest="models", metavar="MODULE",
+                    help=f"build only this slave module (repeatable; default: {', '.join(MODELS)})")
+    a = ap.parse_args(argv)
+    try:
+        built = build(a.dest, a.models)
+    except BuildError as e:
+        print(f"build_fmu.py: error: {e}", file=sys.stderr)
+        return 1
+    for name, path in built.items():
+        print(f"{name}: {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

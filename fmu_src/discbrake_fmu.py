@@ -1,0 +1,181 @@
+"""DiscBrake: FMI 2.0 co-simulation slave of the one-doublet disc-brake model.
+
+The class only declares the variable table and forwards to
+:class:`brakesqueal.simulator.BrakeSimulator`; the FMI machinery (range checks,
+modes, error statuses, FMU state) is :class:`fmu_vars.TableSlave`.
+
+Build with ``python build_fmu.py`` (see docs/fmu.md).
+"""
+from __future__ import annotations
+
+import math
+
+from fmu_vars import Experiment, TableSlave, Var
+
+from brakesqueal.params import BrakeParams
+from brakesqueal.simulator import BrakeSimulator
+
+__all__ = ["DiscBrake", "MODEL_NAME", "VARIABLES", "EXPERIMENT"]
+
+MODEL_NAME = "DiscBrake"
+
+_P = BrakeParams()
+_F = _P.flat()
+
+#: names of BrakeParams.flat() that are FMU parameters (p_o is an input)
+_FLAT_PARAMS = ("a_i", "a_o", "h", "rho", "E", "nu", "r_i", "r_o", "theta_c", "k_c",
+                "friction_law", "mu", "mu_s", "mu_k", "beta1", "beta2", "zeta", "n")
+_STARTS = ("a1_start", "a2_start", "a1_dot_start", "a2_dot_start")
+_DISC = ("a_i", "a_o", "h", "rho", "E", "nu", "n")
+#: everything the nonlinear stress outputs may depend on at t = 0 (zeta and the
+#: internal step do not enter the outputs)
+_ALL_KNOWN = ("p_o", "Omega", "nonlinear", "grid_r", "grid_theta") + _STARTS + tuple(
+    n for n in _FLAT_PARAMS if n != "zeta")
+
+_AMAX, _VMAX = 1.0, 1e5  # declared bounds of the modal state (far beyond model validity)
+
+
+def _par(name, unit, description, start, lo, hi, nominal=None, display_unit=None):
+    return Var(name, "parameter", "fixed", unit, description, start, lo, hi,
+               nominal if nominal is not None else (abs(start) or 1.0), "Real", display_unit)
+
+
+def _ipar(name, description, start, lo, hi):
+    return Var(name, "parameter", "fixed", None, description, start, lo, hi, None, "Integer")
+
+
+def _out(name, unit, description, lo, hi, nominal, depends=(), initial_depends=(), type="Real", display_unit=None):
+    return Var(name, "output", "continuous" if type == "Real" else "discrete",
+               unit if type == "Real" else None, description, None, lo, hi,
+               nominal if type == "Real" else None, type, display_unit if type == "Real" else None,
+               None, tuple(depends), tuple(initial_depends))
+
+
+VARIABLES = (
+    # -- inputs (held constant over a communication step)
+    Var("p_o", "input", "continuous", "Pa", "pad pre-stress p_o (Table 1: N_o / A_c with N_o = 2000 N)",
+        _P.pads.p_o, 0.0, 1e9, 1e5, "Real", "bar"),
+    Var("Omega", "input", "continuous", "rad/s", "disc speed Omega, counter-clockwise, >= 0",
+        0.0, 0.0, 1e4, 100.0, "Real", "rpm"),
+    # -- outputs at the end of the last step
+    _out("a1", "m.kg0.5", "modal coordinate a1 (cos n theta mode)", -_AMAX, _AMAX, 1e-6,
+         initial_depends=("a1_start",)),
+    _out("a2", "m.kg0.5", "modal coordinate a2 (sin n theta mode)", -_AMAX, _AMAX, 1e-6,
+         initial_depends=("a2_start",)),
+    _out("a1_dot", "m.kg0.5/s", "modal rate da1/dt", -_VMAX, _VMAX, 1e-2, initial_depends=("a1_dot_start",)),
+    _out("a2_dot", "m.kg0.5/s", "modal rate da2/dt", -_VMAX, _VMAX, 1e-2, initial_depends=("a2_dot_start",)),
+    _out("psi", "m2.kg/s", "wave index psi = a2' a1 - a2 a1' (> 0 forward, < 0 backward travelling)",
+         -2 * _AMAX * _VMAX, 2 * _AMAX * _VMAX, 1e-8, initial_depends=_STARTS),
+    _out("wave_direction", None, "+1 forward wave, -1 backward wave, 0 standing (|psi| <= 1e-6 |a| |a'|)",
+         -1, 1, None, initial_depends=_STARTS, type="Integer"),
+    _out("brake_torque", "N.m", "brake torque of both pad faces, positive opposing rotation "
+         "(linear model: steady-sliding torque)", -1e9, 1e9, 100.0,
+         depends=("p_o", "Omega"), initial_depends=_ALL_KNOWN),
+    _out("w_probe", "m", "transverse deflection w at r = r_o, theta = 0 (outer pad radius, pad centre line)",
+         -100.0, 100.0, 1e-6, initial_depends=("a1_start", "r_o") + _DISC, display_unit="um"),
+    _out("stick_fraction", "1", "fraction of the contact area sticking (nonlinear model; 0 for the linear one)",
+         0.0, 1.0, 1.0, depends=("p_o", "Omega"), initial_depends=_ALL_KNOWN),
+    # -- model selection
+    Var("nonlinear", "parameter", "fixed", None, "true: nonlinear distributed-contact model (Eqs 1-28, RK4); "
+        "false: linear model Eq. (36), exact discretisation", False, type="Boolean"),
+    _ipar("friction_law", "0: constant mu; 1: friction curve Eq. (19)", int(_F["friction_law"]), 0, 1),
+    _par("mu", "1", "constant friction coefficient (friction_law = 0)", _F["mu"], 0.0, 2.0),
+    _par("mu_s", "1", "static level of Eq. (19)", _F["mu_s"], 0.0, 2.0),
+    _par("mu_k", "1", "kinetic level of Eq. (19)", _F["mu_k"], 0.0, 2.0),
+    _par("beta1", "s/m", "decay rate of the negative-slope term of Eq. (19)", _F["beta1"], 0.0, 1e4),
+    _par("beta2", "s/m", "rate of the creep term of Eq. (19), > 0", _F["beta2"], 0.0, 1e4),
+    _par("zeta", "1", "modal damping ratio zeta_n", _F["zeta"], 0.0, 1.0, nominal=1e-3),
+    _ipar("n", "number of nodal diameters of the doublet", int(_F["n"]), 1, 40),
+    # -- disc
+    _par("a_i", "m", "inner (clamped) disc radius", _F["a_i"], 0.0, 5.0, display_unit="mm"),
+    _par("a_o", "m", "outer (free) disc radius, > a_i", _F["a_o"], 0.0, 5.0, display_unit="mm"),
+    _par("h", "m", "disc thickness, < a_o - a_i", _F["h"], 0.0, 1.0, display_unit="mm"),
+    _par("rho", "kg/m3", "disc density", _F["rho"], 0.0, 1e5),
+    _par("E", "Pa", "Young's modulus of the disc", _F["E"], 0.0, 1e13, display_unit="GPa"),
+    _par("nu", "1", "Poisson's ratio of the disc, in (-1, 0.5)", _F["nu"], -1.0, 0.5),
+    # -- pads
+    _par("r_i", "m", "inner contact radius, in [a_i, r_o)", _F["r_i"], 0.0, 5.0, display_unit="mm"),
+    _par("r_o", "m", "outer contact radius, in (r_i, a_o]", _F["r_o"], 0.0, 5.0, display_unit="mm"),
+    _par("theta_c", "rad", "contact span angle of each pad (Table 1: 62 deg)", _F["theta_c"], 0.0, 2 * math.pi,
+         display_unit="deg"),
+    _par("k_c", "N/m3", "contact stiffness per unit area", _F["k_c"], 0.0, 1e16),
+    _ipar("grid_r", "radial points M_r of the contact grid (nonlinear model)", 16, 1, 1000),
+    _ipar("grid_theta", "angular points M_theta of the contact grid (nonlinear model)", 40, 1, 1000),
+    # -- initial state
+    _par("a1_start", "m.kg0.5", "initial a1", 1e-6, -_AMAX, _AMAX, nominal=1e-6),
+    _par("a2_start", "m.kg0.5", "initial a2", 0.0, -_AMAX, _AMAX, nominal=1e-6),
+    _par("a1_dot_start", "m.kg0.5/s", "initial da1/dt", 0.0, -_VMAX, _VMAX, nominal=1e-2),
+    _par("a2_dot_start", "m.kg0.5/s", "initial da2/dt", 0.0, -_VMAX, _VMAX, nominal=1e-2),
+    _par("max_internal_step", "s", "largest internal step; 0 = automatic (1/8 squeal period linear, "
+         "1/40 nonlinear)", 0.0, 0.0, 1.0, nominal=1e-5, display_unit="ms"),
+)
+
+EXPERIMENT = Experiment(start_time=0.0, stop_time=0.05, step_size=1e-4)
+
+
+class DiscBrake(TableSlave):
+    """One-doublet disc-brake squeal model (Kang, Krousgrill & Sadeghi 2009) as a co-simulation slave."""
+
+    MODEL_NAME = MODEL_NAME
+    VARIABLES = VARIABLES
+    EXPERIMENT = EXPERIMENT
+    DESCRIPTION = ("Disc-brake squeal: one doublet of an annular Kirchhoff disc with two friction pads "
+                   "(Kang, Krousgrill & Sadeghi, J. Sound Vib. 2009)")
+    VERSION = "0.1.0"
+
+    def build_model(self, values, start_time):
+        """BrakeSimulator from the parameter and input values (SI units)."""
+        params = BrakeParams().updated(p_o=values["p_o"], **{k: values[k] for k in _FLAT_PARAMS})
+        if values["nonlinear"]:
+            try:
+                import brakesqueal.contact  # noqa: F401
+            except ImportError as e:
+                raise ImportError(f"nonlinear = true needs brakesqueal.contact, which is not available ({e})") from e
+        mis = values["max_internal_step"]
+        sim = BrakeSimulator(params, nonlinear=values["nonlinear"], Omega=values["Omega"],
+                             x0=tuple(values[k] for k in _STARTS), max_internal_step=mis if mis > 0 else None,
+                             grid=(values["grid_r"], values["grid_theta"]))
+        if start_time != 0.0:
+            sim.reset(t0=start_time, p_o=values["p_o"], Omega=values["Omega"])
+        return sim
+
+    def apply_inputs(self, sim, values):
+        sim.set_inputs(values["p_o"], values["Omega"])
+
+    def step_model(self, sim, h):
+        sim.step(h)
+
+    def model_outputs(self, sim):
+        return sim.outputs()
+
+    def model_time(self, sim):
+        return sim.t
+
+    def get_model_state(self, sim):
+        s = sim.get_state()
+        s["x"] = [float(v) for v in s["x"]]
+        return s
+
+    def set_model_state(self, sim, state):
+        sim.set_state(state)
+
+
+def reference_inputs():
+    """Input signals of the reference run (``DiscBrake_in.csv``) over the default experiment.
+
+    p_o ramps linearly from the Table-1 value to twice that value; Omega is 0
+    until 10 ms, ramps to 10 rad/s at 20 ms and steps to 20 rad/s at 35 ms.
+
+    Returns
+    -------
+    numpy structured array with fields ``time`` (s), ``p_o`` (Pa), ``Omega`` (rad/s).
+    """
+    import numpy as np
+
+    t = np.array([0.0, 0.01, 0.02, 0.035, 0.035, 0.05])
+    om = np.array([0.0, 0.0, 10.0, 10.0, 20.0, 20.0])
+    p0 = _P.pads.p_o
+    po = p0 * (1.0 + t / EXPERIMENT.stop_time)
+    sig = np.zeros(len(t), dtype=[("time", float), ("p_o", float), ("Omega", float)])
+    sig["time"], sig["p_o"], sig["Omega"] = t, po, om
+    return sig

@@ -1,0 +1,453 @@
+/*
+ * fmi2_status_shim.c - FMI 2.0 co-simulation front end for pythonfmu 0.7 FMUs.
+ *
+ * pythonfmu's export library can only return fmi2OK, fmi2Discard (do_step
+ * returned False) and fmi2Fatal (a Python exception; the Python instance is
+ * destroyed).  The Python slaves of this project never raise; they log
+ * failures with status fmi2Error or fmi2Discard through pythonfmu's logger.
+ * This library is the FMU's binary (binaries/<platform>/<modelIdentifier>.so).
+ * It loads pythonfmu's unmodified library from the same folder, forwards every
+ * FMI function to it, and returns for each call
+ *
+ *     max(status returned by pythonfmu, worst status logged during the call),
+ *
+ * so a message logged with fmi2Error makes the call return fmi2Error.  It also
+ *
+ *   - checks fmuType (co-simulation only) and the GUID baked in at build time,
+ *   - keeps pythonfmu's debug logging on and applies the host's
+ *     fmi2SetDebugLogging filter itself (warnings and errors always pass),
+ *   - forwards messages as "%s" (never as a format string),
+ *   - after an fmi2Fatal from pythonfmu refuses further calls on that instance
+ *     (pythonfmu has already released its Python objects) instead of crashing.
+ *
+ * Build (build_fmu.py does this):
+ *   gcc -shared -fPIC -O2 -DSHIM_GUID='"{...}"' -DSHIM_INNER='"libpythonfmu-export.so"' \
+ *       -o DiscBrake.so fmi2_status_shim.c -ldl -lpthread
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <pthread.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifndef SHIM_GUID
+#error "define SHIM_GUID"
+#endif
+#ifndef SHIM_INNER
+#define SHIM_INNER "libpythonfmu-export.so"
+#endif
+
+#define EXPORT __attribute__((visibility("default")))
+
+typedef void* fmi2Component;
+typedef void* fmi2ComponentEnvironment;
+typedef void* fmi2FMUstate;
+typedef unsigned int fmi2ValueReference;
+typedef double fmi2Real;
+typedef int fmi2Integer;
+typedef int fmi2Boolean;
+typedef char fmi2Char;
+typedef const fmi2Char* fmi2String;
+typedef char fmi2Byte;
+typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
+typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
+typedef enum { fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated } fmi2StatusKind;
+
+typedef void (*fmi2CallbackLogger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+typedef void* (*fmi2CallbackAllocateMemory)(size_t, size_t);
+typedef void (*fmi2CallbackFreeMemory)(void*);
+typedef void (*fmi2StepFinished)(fmi2ComponentEnvironment, fmi2Status);
+
+typedef struct {
+    fmi2CallbackLogger logger;
+    fmi2CallbackAllocateMemory allocateMemory;
+    fmi2CallbackFreeMemory freeMemory;
+    fmi2StepFinished stepFinished;
+    fmi2ComponentEnvironment componentEnvironment;
+} fmi2CallbackFunctions;
+
+/* ---------------------------------------------------------------- inner API */
+typedef struct {
+    fmi2Component (*Instantiate)(fmi2String, fmi2Type, fmi2String, fmi2String, const fmi2CallbackFunctions*,
+                                 fmi2Boolean, fmi2Boolean);
+    void (*FreeInstance)(fmi2Component);
+    fmi2Status (*SetupExperiment)(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real);
+    fmi2Status (*EnterInitializationMode)(fmi2Component);
+    fmi2Status (*ExitInitializationMode)(fmi2Component);
+    fmi2Status (*Terminate)(fmi2Component);
+    fmi2Status (*Reset)(fmi2Component);
+    fmi2Status (*GetReal)(fmi2Component, const fmi2ValueReference[], size_t, fmi2Real[]);
+    fmi2Status (*GetInteger)(fmi2Component, const fmi2ValueReference[], size_t, fmi2Integer[]);
+    fmi2Status (*GetBoolean)(fmi2Component, const fmi2ValueReference[], size_t, fmi2Boolean[]);
+    fmi2Status (*GetString)(fmi2Component, const fmi2ValueReference[], size_t, fmi2String[]);
+    fmi2Status (*SetReal)(fmi2Component, const fmi2ValueReference[], size_t, const fmi2Real[]);
+    fmi2Status (*SetInteger)(fmi2Component, const fmi2ValueReference[], size_t, const fmi2Integer[]);
+    fmi2Status (*SetBoolean)(fmi2Component, const fmi2ValueReference[], size_t, const fmi2Boolean[]);
+    fmi2Status (*SetString)(fmi2Component, const fmi2ValueReference[], size_t, const fmi2String[]);
+    fmi2Status (*GetFMUstate)(fmi2Component, fmi2FMUstate*);
+    fmi2Status (*SetFMUstate)(fmi2Component, fmi2FMUstate);
+    fmi2Status (*FreeFMUstate)(fmi2Component, fmi2FMUstate*);
+    fmi2Status (*SerializedFMUstateSize)(fmi2Component, fmi2FMUstate, size_t*);
+    fmi2Status (*SerializeFMUstate)(fmi2Component, fmi2FMUstate, fmi2Byte[], size_t);
+    fmi2Status (*DeSerializeFMUstate)(fmi2Component, const fmi2Byte[], size_t, fmi2FMUstate*);
+    fmi2Status (*GetDirectionalDerivative)(fmi2Component, const fmi2ValueReference[], size_t,
+                                           const fmi2ValueReference[], size_t, const fmi2Real[], fmi2Real[]);
+    fmi2Status (*SetRealInputDerivatives)(fmi2Component, const fmi2ValueReference[], size_t, const fmi2Integer[],
+                                          const fmi2Real[]);
+    fmi2Status (*GetRealOutputDerivatives)(fmi2Component, const fmi2ValueReference[], size_t, const fmi2Integer[],
+                                           fmi2Real[]);
+    fmi2Status (*DoStep)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
+    fmi2Status (*CancelStep)(fmi2Component);
+    fmi2Status (*GetStatus)(fmi2Component, const fmi2StatusKind, fmi2Status*);
+    fmi2Status (*GetRealStatus)(fmi2Component, const fmi2StatusKind, fmi2Real*);
+    fmi2Status (*GetIntegerStatus)(fmi2Component, const fmi2StatusKind, fmi2Integer*);
+    fmi2Status (*GetBooleanStatus)(fmi2Component, const fmi2StatusKind, fmi2Boolean*);
+    fmi2Status (*GetStringStatus)(fmi2Component, const fmi2StatusKind, fmi2String*);
+} InnerApi;
+
+static InnerApi g_api;
+static void* g_lib = NULL;
+static char g_load_error[8192] = "";
+static pthread_mutex_t g_lock = PTHREAD_MUTEX_INITIALIZER;
+
+#define LOAD(field, name)                                                                              \
+    do {                                                                                               \
+        *(void**)(&g_api.field) = dlsym(g_lib, name);                                                  \
+        if (!g_api.field) {                                                                            \
+            snprintf(g_load_error, sizeof g_load_error, "symbol %s missing in %s", name, SHIM_INNER);  \
+            return 0;                                                                                  \
+        }                                                                                              \
+    } while (0)
+
+static int load_inner_locked(void)
+{
+    Dl_info info;
+    char path[4096];
+    const char* slash;
+    size_t n;
+    if (g_lib) return 1;
+    if (!dladdr((void*)&load_inner_locked, &info) || !info.dli_fname) {
+        snprintf(g_load_error, sizeof g_load_error, "dladdr failed: cannot locate the FMU binary");
+        return 0;
+    }
+    slash = strrchr(info.dli_fname, '/');
+    n = slash ? (size_t)(slash - info.dli_fname) + 1 : 0;
+    if (n + strlen(SHIM_INNER) + 1 > sizeof path) {
+        snprintf(g_load_error, sizeof g_load_error, "path of the FMU binary too long");
+        return 0;
+    }
+    memcpy(path, info.dli_fname, n);
+    strcpy(path + n, SHIM_INNER);
+    /* never dlclose()d: pythonfmu keeps a worker thread and the interpreter state */
+    g_lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!g_lib) {
+        snprintf(g_load_error, sizeof g_load_error, "cannot load %s: %s", path, dlerror());
+        return 0;
+    }
+    LOAD(Instantiate, "fmi2Instantiate");
+    LOAD(FreeInstance, "fmi2FreeInstance");
+    LOAD(SetupExperiment, "fmi2SetupExperiment");
+    LOAD(EnterInitializationMode, "fmi2EnterInitializationMode");
+    LOAD(ExitInitializationMode, "fmi2ExitInitializationMode");
+    LOAD(Terminate, "fmi2Terminate");
+    LOAD(Reset, "fmi2Reset");
+    LOAD(GetReal, "fmi2GetReal");
+    LOAD(GetInteger, "fmi2GetInteger");
+    LOAD(GetBoolean, "fmi2GetBoolean");
+    LOAD(GetString, "fmi2GetString");
+    LOAD(SetReal, "fmi2SetReal");
+    LOAD(SetInteger, "fmi2SetInteger");
+    LOAD(SetBoolean, "fmi2SetBoolean");
+    LOAD(SetString, "fmi2SetString");
+    LOAD(GetFMUstate, "fmi2GetFMUstate");
+    LOAD(SetFMUstate, "fmi2SetFMUstate");
+    LOAD(FreeFMUstate, "fmi2FreeFMUstate");
+    LOAD(SerializedFMUstateSize, "fmi2SerializedFMUstateSize");
+    LOAD(SerializeFMUstate, "fmi2SerializeFMUstate");
+    LOAD(DeSerializeFMUstate, "fmi2DeSerializeFMUstate");
+    LOAD(GetDirectionalDerivative, "fmi2GetDirectionalDerivative");
+    LOAD(SetRealInputDerivatives, "fmi2SetRealInputDerivatives");
+    LOAD(GetRealOutputDerivatives, "fmi2GetRealOutputDerivatives");
+    LOAD(DoStep, "fmi2DoStep");
+    LOAD(CancelStep, "fmi2CancelStep");
+    LOAD(GetStatus, "fmi2GetStatus");
+    LOAD(GetRealStatus, "fmi2GetRealStatus");
+    LOAD(GetIntegerStatus, "fmi2GetIntegerStatus");
+    LOAD(GetBooleanStatus, "fmi2GetBooleanStatus");
+    LOAD(GetStringStatus, "fmi2GetStringStatus");
+    return 1;
+}
+
+static int load_inner(void)
+{
+    int ok;
+    pthread_mutex_lock(&g_lock);
+    ok = load_inner_locked();
+    if (!ok && g_lib) { /* incomplete library: keep it loaded but report */ }
+    pthread_mutex_unlock(&g_lock);
+    return ok;
+}
+
+/* ---------------------------------------------------------------- instances */
+typedef struct {
+    fmi2Component inner;
+    fmi2CallbackFunctions host;  /* the importer's callbacks */
+    fmi2CallbackFunctions mine;  /* given to pythonfmu: logger = shim_logger, environment = this */
+    char* name;
+    int worst;                   /* worst status logged during the current call */
+    int dead;                    /* pythonfmu returned fmi2Fatal: refuse further calls */
+    int logging_on;
+    size_t n_categories;
+    char** categories;
+} Shim;
+
+static int category_enabled(const Shim* s, const char* category)
+{
+    size_t i;
+    if (!s->logging_on) return 0;
+    if (s->n_categories == 0) return 1;
+    if (!category) return 0;
+    for (i = 0; i < s->n_categories; ++i)
+        if (strcmp(s->categories[i], category) == 0) return 1;
+    return 0;
+}
+
+static void host_log(const Shim* s, fmi2String name, fmi2Status status, fmi2String category, const char* msg)
+{
+    if (s->host.logger)
+        s->host.logger(s->host.componentEnvironment, name ? name : "", status, category ? category : "", "%s",
+                       msg ? msg : "");
+}
+
+/* pythonfmu passes its already formatted message as the format argument: it is
+ * treated as literal text here (no vsnprintf), then forwarded as "%s". */
+static void shim_logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
+                        fmi2String message, ...)
+{
+    Shim* s = (Shim*)env;
+    if (!s) return;
+    if ((int)status > s->worst && (int)status <= (int)fmi2Fatal) s->worst = (int)status;
+    if (status >= fmi2Warning || category_enabled(s, category)) host_log(s, name, status, category, message);
+}
+
+static fmi2Status combine(Shim* s, fmi2Status st)
+{
+    fmi2Status r = st;
+    if ((int)st >= 0 && (int)st < s->worst && st != fmi2Pending) r = (fmi2Status)s->worst;
+    if (st == fmi2Fatal) {
+        s->dead = 1;
+        host_log(s, s->name, fmi2Fatal, "logStatusFatal",
+                 "pythonfmu reported fmi2Fatal; this instance only accepts fmi2FreeInstance now");
+    }
+    return r;
+}
+
+#define SHIM(c) ((Shim*)(c))
+
+#define BEGIN(c, fname)                                                                        \
+    Shim* s = SHIM(c);                                                                         \
+    if (!s) return fmi2Error;                                                                  \
+    if (s->dead) {                                                                             \
+        host_log(s, s->name, fmi2Fatal, "logStatusFatal", fname ": instance is unusable after fmi2Fatal"); \
+        return fmi2Fatal;                                                                      \
+    }                                                                                          \
+    s->worst = fmi2OK;
+
+#define FORWARD(c, fname, call)  \
+    {                            \
+        BEGIN(c, fname)          \
+        return combine(s, call); \
+    }
+
+static void free_categories(Shim* s)
+{
+    size_t i;
+    for (i = 0; i < s->n_categories; ++i) free(s->categories[i]);
+    free(s->categories);
+    s->categories = NULL;
+    s->n_categories = 0;
+}
+
+/* ---------------------------------------------------------------- FMI 2.0 */
+EXPORT const char* fmi2GetTypesPlatform(void) { return "default"; }
+EXPORT const char* fmi2GetVersion(void) { return "2.0"; }
+
+EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                                     fmi2String fmuResourceLocation, const fmi2CallbackFunctions* functions,
+                                     fmi2Boolean visible, fmi2Boolean loggingOn)
+{
+    Shim tmp;
+    Shim* s;
+    memset(&tmp, 0, sizeof tmp);
+    if (functions) tmp.host = *functions;
+    if (!instanceName) instanceName = "";
+    if (fmuType != fmi2CoSimulation) {
+        host_log(&tmp, instanceName, fmi2Error, "logStatusError",
+                 "fmi2Instantiate: this FMU supports co-simulation only (fmuType = fmi2CoSimulation)");
+        return NULL;
+    }
+    if (!fmuGUID || strcmp(fmuGUID, SHIM_GUID) != 0) {
+        char msg[512];
+        snprintf(msg, sizeof msg, "fmi2Instantiate: fmuGUID %s does not match the FMU's GUID %s",
+                 fmuGUID ? fmuGUID : "(null)", SHIM_GUID);
+        host_log(&tmp, instanceName, fmi2Error, "logStatusError", msg);
+        return NULL;
+    }
+    if (!fmuResourceLocation) {
+        host_log(&tmp, instanceName, fmi2Error, "logStatusError", "fmi2Instantiate: fmuResourceLocation is NULL");
+        return NULL;
+    }
+    if (!load_inner()) {
+        char msg[8300];
+        snprintf(msg, sizeof msg, "fmi2Instantiate: %s", g_load_error);
+        host_log(&tmp, instanceName, fmi2Error, "logStatusError", msg);
+        return NULL;
+    }
+    s = (Shim*)calloc(1, sizeof *s);
+    if (!s) return NULL;
+    s->host = tmp.host;
+    s->mine = tmp.host;
+    s->mine.logger = shim_logger;
+    s->mine.componentEnvironment = s;
+    s->logging_on = loggingOn ? 1 : 0;
+    s->name = strdup(instanceName);
+    s->worst = fmi2OK;
+    /* pythonfmu filters by its own debug flag: keep it on, filter here instead */
+    s->inner = g_api.Instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, &s->mine, visible, 1);
+    if (!s->inner) {
+        free(s->name);
+        free(s);
+        return NULL;
+    }
+    if (s->worst >= fmi2Error) { /* the Python constructor reported an error */
+        g_api.FreeInstance(s->inner);
+        free(s->name);
+        free(s);
+        return NULL;
+    }
+    return s;
+}
+
+EXPORT void fmi2FreeInstance(fmi2Component c)
+{
+    Shim* s = SHIM(c);
+    if (!s) return;
+    if (!s->dead) g_api.FreeInstance(s->inner); /* after fmi2Fatal pythonfmu already released it */
+    free_categories(s);
+    free(s->name);
+    free(s);
+}
+
+EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                                      const fmi2String categories[])
+{
+    size_t i;
+    BEGIN(c, "fmi2SetDebugLogging")
+    free_categories(s);
+    s->logging_on = loggingOn ? 1 : 0;
+    if (nCategories > 0 && categories) {
+        s->categories = (char**)calloc(nCategories, sizeof(char*));
+        if (!s->categories) return fmi2Error;
+        for (i = 0; i < nCategories; ++i) s->categories[i] = strdup(categories[i] ? categories[i] : "");
+        s->n_categories = nCategories;
+    }
+    return fmi2OK;
+}
+
+EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                                      fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
+    FORWARD(c, "fmi2SetupExperiment",
+            g_api.SetupExperiment(s->inner, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime))
+
+EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c)
+    FORWARD(c, "fmi2EnterInitializationMode", g_api.EnterInitializationMode(s->inner))
+
+EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c)
+    FORWARD(c, "fmi2ExitInitializationMode", g_api.ExitInitializationMode(s->inner))
+
+EXPORT fmi2Status fmi2Terminate(fmi2Component c) FORWARD(c, "fmi2Terminate", g_api.Terminate(s->inner))
+
+EXPORT fmi2Status fmi2Reset(fmi2Component c) FORWARD(c, "fmi2Reset", g_api.Reset(s->inner))
+
+EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
+    FORWARD(c, "fmi2GetReal", g_api.GetReal(s->inner, vr, nvr, value))
+
+EXPORT fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
+    FORWARD(c, "fmi2GetInteger", g_api.GetInteger(s->inner, vr, nvr, value))
+
+EXPORT fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
+    FORWARD(c, "fmi2GetBoolean", g_api.GetBoolean(s->inner, vr, nvr, value))
+
+EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
+    FORWARD(c, "fmi2GetString", g_api.GetString(s->inner, vr, nvr, value))
+
+EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
+    FORWARD(c, "fmi2SetReal", g_api.SetReal(s->inner, vr, nvr, value))
+
+EXPORT fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                 const fmi2Integer value[])
+    FORWARD(c, "fmi2SetInteger", g_api.SetInteger(s->inner, vr, nvr, value))
+
+EXPORT fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                 const fmi2Boolean value[])
+    FORWARD(c, "fmi2SetBoolean", g_api.SetBoolean(s->inner, vr, nvr, value))
+
+EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
+    FORWARD(c, "fmi2SetString", g_api.SetString(s->inner, vr, nvr, value))
+
+EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate* state)
+    FORWARD(c, "fmi2GetFMUstate", g_api.GetFMUstate(s->inner, state))
+
+EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
+    FORWARD(c, "fmi2SetFMUstate", g_api.SetFMUstate(s->inner, state))
+
+EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate* state)
+    FORWARD(c, "fmi2FreeFMUstate", g_api.FreeFMUstate(s->inner, state))
+
+EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t* size)
+    FORWARD(c, "fmi2SerializedFMUstateSize", g_api.SerializedFMUstateSize(s->inner, state, size))
+
+EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size)
+    FORWARD(c, "fmi2SerializeFMUstate", g_api.SerializeFMUstate(s->inner, state, bytes, size))
+
+EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate* state)
+    FORWARD(c, "fmi2DeSerializeFMUstate", g_api.DeSerializeFMUstate(s->inner, bytes, size, state))
+
+EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[],
+                                               size_t nUnknown, const fmi2ValueReference vKnown_ref[], size_t nKnown,
+                                               const fmi2Real dvKnown[], fmi2Real dvUnknown[])
+    FORWARD(c, "fmi2GetDirectionalDerivative",
+            g_api.GetDirectionalDerivative(s->inner, vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown))
+
+EXPORT fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                              const fmi2Integer order[], const fmi2Real value[])
+    FORWARD(c, "fmi2SetRealInputDerivatives", g_api.SetRealInputDerivatives(s->inner, vr, nvr, order, value))
+
+EXPORT fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                               const fmi2Integer order[], fmi2Real value[])
+    FORWARD(c, "fmi2GetRealOutputDerivatives", g_api.GetRealOutputDerivatives(s->inner, vr, nvr, order, value))
+
+EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
+                             fmi2Boolean noSetFMUStatePriorToCurrentPoint)
+    FORWARD(c, "fmi2DoStep",
+            g_api.DoStep(s->inner, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint))
+
+EXPORT fmi2Status fmi2CancelStep(fmi2Component c) FORWARD(c, "fmi2CancelStep", g_api.CancelStep(s->inner))
+
+EXPORT fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status* value)
+    FORWARD(c, "fmi2GetStatus", g_api.GetStatus(s->inner, k, value))
+
+EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real* value)
+    FORWARD(c, "fmi2GetRealStatus", g_api.GetRealStatus(s->inner, k, value))
+
+EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer* value)
+    FORWARD(c, "fmi2GetIntegerStatus", g_api.GetIntegerStatus(s->inner, k, value))
+
+EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean* value)
+    FORWARD(c, "fmi2GetBooleanStatus", g_api.GetBooleanStatus(s->inner, k, value))
+
+EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String* value)
+    FORWARD(c, "fmi2GetStringStatus", g_api.GetStringStatus(s->inner, k, value))
