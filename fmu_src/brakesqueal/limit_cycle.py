@@ -1,0 +1,925 @@
+"""Limit cycles of the nonlinear one-doublet contact model (Sec. 4, Figs 8, 10, 11).
+
+Two routes to the steady squealing oscillation of :class:`~brakesqueal.contact.ContactModel`:
+
+* :func:`transient` -- fixed-step RK4 from an initial state, sampled every
+  ``record_every`` steps, with :func:`envelope` / :func:`steady_state` to
+  detect when the amplitude envelope has settled;
+* :func:`find_periodic_orbit` -- direct shooting on the Poincare section
+  ``a2 = 0, a1 > 0`` (the forward travelling wave of a merged doublet traces a
+  near-ellipse in the (a1, a2) plane, so it crosses this half-plane once per
+  period).  The unknowns are (a1, a1', a2') on the section and the period T;
+  one period is N fixed RK4 steps of dt = T / N, so T is a continuous unknown.
+  Newton's method uses a forward-difference monodromy matrix (4 extra
+  one-period trajectories, :meth:`ContactModel.integrate_rk4`) and the vector
+  field at the end point for the T column.  The eigenvalues of the monodromy
+  matrix are the Floquet multipliers.
+
+:func:`limit_cycle` chains them: linear eigen-analysis of the model at x = 0
+(Jacobian of the nonlinear right-hand side), an energy-balance estimate of
+the amplitude along the unstable eigenvector, an optional short transient,
+Newton shooting, and the one-period analysis of :mod:`brakesqueal.stickslip`.
+
+State x = (a1, a2, a1', a2') in m kg^1/2 and m kg^1/2 / s throughout; times
+in s, frequencies in Hz, p_o in Pa, Omega in rad/s.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from scipy import optimize
+
+__all__ = [
+    "transient",
+    "envelope",
+    "steady_state",
+    "one_period",
+    "orbit_samples",
+    "orbit_amplitudes",
+    "monodromy",
+    "to_section",
+    "PeriodicOrbit",
+    "find_periodic_orbit",
+    "linear_start",
+    "energy_balance_amplitude",
+    "LimitCycleResult",
+    "limit_cycle",
+]
+
+#: component held fixed on the Poincare section (a2 = 0)
+SECTION_INDEX = 1
+
+
+def _po(model, p_o):
+    return float(model.params.pads.p_o if p_o is None else p_o)
+
+
+def _advance(model, x, dt, nsub, p_o, Omega, method="rk4"):
+    """``nsub`` fixed steps of ``dt`` (s): classical RK4 (default) or the model's Lawson RK4."""
+    if method == "rk4":
+        return model.integrate_rk4(x, dt, nsub, p_o, Omega)
+    if method == "lawson":
+        return model.integrate_lawson(x, dt, nsub, p_o, Omega)
+    raise ValueError(f"method = {method!r} is outside the allowed set {{'rk4', 'lawson'}}")
+
+
+def _scale(model):
+    """State scaling (1, 1, 1/omega_n, 1/omega_n): rates become displacement-like."""
+    return np.array([1.0, 1.0, 1.0 / model.wn, 1.0 / model.wn])
+
+
+# ----------------------------------------------------------------------------------------------
+# transient
+# ----------------------------------------------------------------------------------------------
+def transient(model, x0, p_o, Omega, t_end, dt, record_every=1, t0=0.0, method="rk4"):
+    """Integrate with fixed-step RK4 and record every ``record_every``-th step.
+
+    Parameters
+    ----------
+    model : ContactModel
+    x0 : array_like (4,)
+        Initial state (a1, a2, a1', a2'), m kg^1/2 and m kg^1/2 / s.
+    p_o : float or None
+        Pre-stress, Pa (None: ``model.params.pads.p_o``).
+    Omega : float
+        Disc speed, rad/s.
+    t_end : float
+        Duration, s.
+    dt : float
+        RK4 step, s (used exactly; the run ends at the multiple of ``dt``
+        nearest to ``t_end``).
+    record_every : int
+        Record the state every this many steps (the last state is always recorded).
+    t0 : float
+        Time of ``x0``, s.
+    method : {"rk4", "lawson"}
+        Classical RK4 (the paper's method) or the model's integrating-factor RK4.
+
+    Returns
+    -------
+    t : ndarray (m,)
+        Sample times, s.
+    X : ndarray (m, 4)
+        States.
+
+    Raises
+    ------
+    FloatingPointError
+        If the state becomes non-finite.
+    """
+    p_o = _po(model, p_o)
+    if not (dt > 0 and math.isfinite(dt)):
+        raise ValueError(f"dt = {dt!r} s is outside the allowed range (0, inf) s")
+    if not (t_end >= 0 and math.isfinite(t_end)):
+        raise ValueError(f"t_end = {t_end!r} s is outside the allowed range [0, inf) s")
+    k = int(record_every)
+    if k < 1:
+        raise ValueError(f"record_every = {record_every!r} is outside the allowed range: an integer >= 1")
+    n_total = int(round(t_end / dt))
+    x = np.array(x0, dtype=float)
+    ts, xs = [t0], [x.copy()]
+    done = 0
+    while done < n_total:
+        m = min(k, n_total - done)
+        x = _advance(model, x, dt, m, p_o, Omega, method)
+        done += m
+        if not np.all(np.isfinite(x)):
+            raise FloatingPointError(f"non-finite state at t = {t0 + done * dt!r} s")
+        ts.append(t0 + done * dt)
+        xs.append(x.copy())
+    return np.array(ts), np.array(xs)
+
+
+def envelope(t, y):
+    """Local maxima and minima of a sampled oscillation, refined by parabolic interpolation.
+
+    Parameters
+    ----------
+    t : ndarray (m,)
+        Times, s (uniform spacing assumed for the refinement).
+    y : ndarray (m,)
+        Signal (e.g. a1, m kg^1/2).  Needs several samples per period.
+
+    Returns
+    -------
+    dict with ``t_max``, ``y_max``, ``t_min``, ``y_min`` (arrays) and
+    ``t_amp``, ``amplitude``: half peak-to-peak of each maximum with the
+    following minimum (same units as ``y``), at the mean time of the pair.
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+
+    def extrema(sign):
+        z = sign * y
+        i = np.nonzero((z[1:-1] > z[:-2]) & (z[1:-1] >= z[2:]))[0] + 1
+        ym, y0, yp = z[i - 1], z[i], z[i + 1]
+        den = ym - 2 * y0 + yp
+        d = np.where(den != 0, 0.5 * (ym - yp) / np.where(den != 0, den, 1.0), 0.0)
+        h = t[i + 1] - t[i]
+        return t[i] + d * h, sign * (y0 - 0.25 * (ym - yp) * d)
+
+    tM, yM = extrema(1.0)
+    tm, ym = extrema(-1.0)
+    amp, tam = [], []
+    j = 0
+    for a, b in zip(tM, yM):
+        while j < len(tm) and tm[j] <= a:
+            j += 1
+        if j < len(tm):
+            amp.append(0.5 * (b - ym[j]))
+            tam.append(0.5 * (a + tm[j]))
+    return {"t_max": tM, "y_max": yM, "t_min": tm, "y_min": ym,
+            "t_amp": np.array(tam), "amplitude": np.array(amp)}
+
+
+def steady_state(t, X, rtol=1e-3, n_periods=20, component=0):
+    """Detect whether the amplitude envelope of a transient has settled.
+
+    The envelope is the half peak-to-peak amplitude of ``X[:, component]``
+    per period (:func:`envelope`).  It has settled when the last
+    ``n_periods`` envelope values spread by less than ``rtol`` relative to
+    their mean.  Because the approach to a limit cycle is exponential with
+    a slow rate (Floquet multiplier close to 1), a small spread does not mean
+    the final value has been reached: ``amplitude_extrapolated`` applies
+    Aitken's delta-squared extrapolation to three equally spaced windows of
+    the envelope tail.
+
+    Parameters
+    ----------
+    t : ndarray (m,)
+        Times, s.
+    X : ndarray (m, 4)
+        States.
+    rtol : float
+        Relative tolerance on the envelope spread, 1.
+    n_periods : int
+        Window length in periods.
+    component : int
+        State component (0 = a1).
+
+    Returns
+    -------
+    dict with ``settled`` (bool), ``t_settle`` (s, first time after which
+    every envelope value lies within ``rtol`` of the final window mean; nan
+    if not settled), ``amplitude`` (final window mean, units of the
+    component), ``spread`` (relative), ``drift_per_period`` (relative change
+    per period over the final window), ``amplitude_extrapolated`` and
+    ``n_envelope`` (number of envelope values).
+    """
+    env = envelope(t, np.asarray(X)[:, component])
+    a, ta = env["amplitude"], env["t_amp"]
+    out = {"settled": False, "t_settle": float("nan"), "amplitude": float("nan"), "spread": float("nan"),
+           "drift_per_period": float("nan"), "amplitude_extrapolated": float("nan"), "n_envelope": int(a.size)}
+    if a.size < n_periods:
+        return out
+    w = a[-n_periods:]
+    mean = float(w.mean())
+    spread = float((w.max() - w.min()) / abs(mean))
+    slope = np.polyfit(np.arange(n_periods), w, 1)[0] / mean
+    out.update(amplitude=mean, spread=spread, drift_per_period=float(slope))
+    if a.size >= 3 * n_periods:
+        m = a.size // 3
+        s0, s1, s2 = a[-3 * m:-2 * m].mean(), a[-2 * m:-m].mean(), a[-m:].mean()
+        den = s2 - 2 * s1 + s0
+        if den != 0 and (s2 - s1) * (s1 - s0) > 0:
+            out["amplitude_extrapolated"] = float(s2 - (s2 - s1) ** 2 / den)
+        else:
+            out["amplitude_extrapolated"] = float(s2)
+    if spread < rtol:
+        out["settled"] = True
+        bad = np.nonzero(np.abs(a - mean) > rtol * abs(mean))[0]
+        out["t_settle"] = float(ta[bad[-1] + 1] if bad.size else ta[0])
+    return out
+
+
+# ----------------------------------------------------------------------------------------------
+# periodic orbit by shooting
+# ----------------------------------------------------------------------------------------------
+def one_period(model, x, T, n_steps, p_o, Omega, method="rk4"):
+    """State after ``n_steps`` steps of dt = T / n_steps from ``x`` (T in s)."""
+    return _advance(model, np.asarray(x, dtype=float), T / n_steps, int(n_steps), p_o, Omega, method)
+
+
+def orbit_samples(model, x, T, n_steps, p_o, Omega, method="rk4"):
+    """The ``n_steps + 1`` nodes of one period, times (s) and states (n_steps + 1, 4)."""
+    dt = T / n_steps
+    X = np.empty((n_steps + 1, 4))
+    X[0] = x
+    for k in range(n_steps):
+        X[k + 1] = _advance(model, X[k], dt, 1, p_o, Omega, method)
+    return np.arange(n_steps + 1) * dt, X
+
+
+def orbit_amplitudes(model, orbit, p_o, Omega, n_out=1024):
+    """Half peak-to-peak of a1 and a2 over one period of ``orbit`` (m kg^1/2).
+
+    The orbit's RK4 nodes are resampled by trigonometric interpolation
+    (:func:`brakesqueal.stickslip.fourier_resample`) on ``n_out`` points, so
+    the result does not depend on where the nodes fall relative to the peaks.
+    """
+    from .stickslip import fourier_resample
+
+    _, Xn = orbit_samples(model, orbit.x0, orbit.period, orbit.n_steps, _po(model, p_o), Omega, orbit.method)
+    X, _ = fourier_resample(Xn[:-1], n_out)
+    return 0.5 * float(np.ptp(X[:, 0])), 0.5 * float(np.ptp(X[:, 1]))
+
+
+def monodromy(model, x, T, n_steps, p_o, Omega, rel_step=1e-7, base=None, method="rk4"):
+    """Forward-difference monodromy matrix d Phi_T / d x (4 x 4) at ``x``.
+
+    ``Phi_T`` is the fixed-step RK4 map over ``n_steps`` steps of T / n_steps.
+    Perturbations are ``rel_step`` times the amplitude of the scaled state
+    (rates divided by omega_n).  ``base`` = Phi_T(x) if already known.
+    """
+    S = _scale(model)
+    if base is None:
+        base = one_period(model, x, T, n_steps, p_o, Omega, method)
+    h = rel_step * max(np.linalg.norm(S * x), 1e-30)
+    M = np.empty((4, 4))
+    for j in range(4):
+        e = np.zeros(4)
+        e[j] = h / S[j]
+        M[:, j] = (one_period(model, x + e, T, n_steps, p_o, Omega, method) - base) / e[j]
+    return M
+
+
+def to_section(model, x, p_o, Omega, dt, max_steps=100000, index=SECTION_INDEX):
+    """Integrate from ``x`` until x[index] crosses 0 with x[index - 1 mod 2] > 0.
+
+    The crossing is refined by secant iteration on the size of the last RK4
+    step.  Returns (state on the section, elapsed time in s).
+    """
+    other = 1 - index
+    p_o = _po(model, p_o)
+    y = np.asarray(x, dtype=float)
+    t = 0.0
+    for _ in range(int(max_steps)):
+        z = model.integrate_rk4(y, dt, 1, p_o, Omega)
+        if y[index] * z[index] < 0 and y[other] > 0 and z[other] > 0:
+            # secant on the sub-step size s in (0, dt)
+            s0, f0 = 0.0, y[index]
+            s1, f1 = dt, z[index]
+            for _ in range(30):
+                s2 = s1 - f1 * (s1 - s0) / (f1 - f0)
+                w = model.integrate_rk4(y, s2, 1, p_o, Omega)
+                s0, f0, s1, f1 = s1, f1, s2, w[index]
+                if abs(f1) <= 1e-14 * max(abs(y[other]), 1e-300) or s1 == s0:
+                    break
+            w = w.copy()
+            w[index] = 0.0
+            return w, t + s1
+        if not np.all(np.isfinite(z)):
+            raise FloatingPointError("non-finite state while searching for the Poincare section")
+        y, t = z, t + dt
+    raise RuntimeError(f"no crossing of the section x[{index}] = 0 within {max_steps} steps")
+
+
+@dataclass
+class PeriodicOrbit:
+    """A periodic orbit of the fixed-step RK4 map.
+
+    Attributes
+    ----------
+    x0 : ndarray (4,)
+        State on the section a2 = 0, a1 > 0 (m kg^1/2, m kg^1/2 / s).
+    period : float
+        Period T, s.
+    n_steps : int
+        RK4 steps per period (dt = T / n_steps).
+    monodromy : ndarray (4, 4)
+        d Phi_T / d x at ``x0``.
+    multipliers : ndarray (4,) complex
+        Floquet multipliers (eigenvalues of ``monodromy``), sorted by |.| descending.
+    trivial_index : int
+        Index of the multiplier closest to 1 (the phase direction).
+    floquet_max_abs : float
+        Largest |multiplier| excluding the trivial one; < 1 means orbitally stable.
+    converged : bool
+    residual : float
+        |Phi_T(x0) - x0| in scaled units divided by |x0| (scaled), 1.
+    iterations : int
+        Newton iterations used.
+    n_periods_integrated : int
+        One-period integrations spent (cost measure).
+    history : list of dict
+        Per-iteration residual, amplitude |a| and period.
+    method : str
+        One-step method ("rk4" or "lawson").
+    """
+
+    x0: np.ndarray
+    period: float
+    n_steps: int
+    monodromy: np.ndarray
+    multipliers: np.ndarray
+    trivial_index: int
+    floquet_max_abs: float
+    converged: bool
+    residual: float
+    iterations: int
+    n_periods_integrated: int
+    history: list = field(default_factory=list)
+    method: str = "rk4"
+
+    @property
+    def frequency_hz(self):
+        """1 / T, Hz."""
+        return 1.0 / self.period
+
+
+def _floquet(M):
+    mu = np.linalg.eigvals(M)
+    mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+    it = int(np.argmin(np.abs(mu - 1.0)))
+    others = np.delete(np.abs(mu), it)
+    return mu, it, float(others.max())
+
+
+def find_periodic_orbit(model, x_guess, p_o, Omega, T_guess, n_steps=40, tol=1e-10, max_iter=30,
+                        rel_step=1e-7, index=SECTION_INDEX, method="rk4", verbose=False):
+    """Newton shooting for a periodic orbit through the section x[index] = 0.
+
+    Parameters
+    ----------
+    model : ContactModel
+    x_guess : array_like (4,)
+        Initial state; x[index] is set to 0 (use :func:`to_section` first
+        when the guess is not near the section).
+    p_o : float or None
+        Pre-stress, Pa.
+    Omega : float
+        Disc speed, rad/s.
+    T_guess : float
+        Period guess, s.
+    n_steps : int
+        RK4 steps per period.
+    tol : float
+        Convergence tolerance on the scaled relative residual
+        |Phi_T(x) - x| / |x| (rates scaled by 1/omega_n).
+    max_iter : int
+    rel_step : float
+        Relative finite-difference step of the monodromy matrix.
+    index : int
+        State component fixed to zero on the section (1: a2 = 0).
+    method : {"rk4", "lawson"}
+        One-step method of the period map.
+
+    Returns
+    -------
+    PeriodicOrbit
+        ``converged`` is False if the tolerance was not met (the best iterate
+        is returned).
+    """
+    p_o = _po(model, p_o)
+    S = _scale(model)
+    free = [j for j in range(4) if j != index]
+    x = np.array(x_guess, dtype=float)
+    x[index] = 0.0
+    T = float(T_guess)
+    n_per = 0
+    n_steps = int(n_steps)
+
+    def resid(x, T):
+        nonlocal n_per
+        n_per += 1
+        y = one_period(model, x, T, n_steps, p_o, Omega, method)
+        return y, S * (y - x) / np.linalg.norm(S * x)
+
+    y, F = resid(x, T)
+    fn = float(np.linalg.norm(F))
+    hist = [{"iteration": 0, "residual": fn, "amplitude": float(np.hypot(x[0], x[1])), "period": T}]
+    converged = fn < tol or not np.all(np.isfinite(F))
+    it = 0
+    M = None
+    while not converged and it < max_iter:
+        it += 1
+        M = monodromy(model, x, T, n_steps, p_o, Omega, rel_step, base=y, method=method)
+        n_per += 4
+        fT = model.rhs(y, p_o, Omega)
+        nx = np.linalg.norm(S * x)
+        # Jacobian of F (scaled) wrt scaled unknowns (x_free * S, T / T)
+        J = np.empty((4, 4))
+        for c, j in enumerate(free):
+            J[:, c] = S * (M[:, j] - (np.arange(4) == j)) / S[j]
+        J[:, 3] = S * fT * T / nx
+        try:
+            d = np.linalg.solve(J, -F)
+        except np.linalg.LinAlgError:
+            d = np.linalg.lstsq(J, -F, rcond=None)[0]
+        # step limits: 30 % of the amplitude, 5 % of the period
+        lim = max(np.linalg.norm(d[:3]) / 0.3, abs(d[3]) / 0.05, 1.0)
+        d = d / lim
+        lam = 1.0
+        for _ in range(8):
+            xn = x.copy()
+            for c, j in enumerate(free):
+                xn[j] = x[j] + lam * d[c] * nx / S[j]
+            Tn = float(T * (1.0 + lam * d[3]))
+            yn, Fn = resid(xn, Tn)
+            fnn = float(np.linalg.norm(Fn))
+            if np.isfinite(fnn) and fnn < fn * (1 - 1e-4 * lam) + 1e-15:
+                break
+            lam *= 0.5
+        else:
+            if verbose:
+                print("line search failed")
+            break
+        step = lam * float(np.linalg.norm(d))
+        x, T, y, F, fn = xn, Tn, yn, Fn, fnn
+        hist.append({"iteration": it, "residual": fn, "amplitude": float(np.hypot(x[0], x[1])), "period": T,
+                     "step": step})
+        if verbose:
+            print(hist[-1])
+        converged = fn < tol or step < 1e-3 * tol
+    M = monodromy(model, x, T, n_steps, p_o, Omega, rel_step, base=y, method=method)
+    n_per += 4
+    mu, itr, fmax = _floquet(M)
+    return PeriodicOrbit(x0=x, period=T, n_steps=int(n_steps), monodromy=M, multipliers=mu, trivial_index=itr,
+                         floquet_max_abs=fmax, converged=bool(converged and fn < 1e3 * tol), residual=fn,
+                         iterations=it, n_periods_integrated=n_per, history=hist, method=method)
+
+
+# ----------------------------------------------------------------------------------------------
+# starting point from the linearisation
+# ----------------------------------------------------------------------------------------------
+def linear_start(model, p_o, Omega):
+    """Least-stable eigenpair of the nonlinear model's Jacobian at x = 0.
+
+    Returns
+    -------
+    dict with ``growth_rate`` (1/s), ``frequency_hz``, ``eigenvalue``
+    (complex, 1/s), ``vector`` (complex (4,), scaled so that
+    sqrt(|v_a1|^2 + |v_a2|^2) = 1 and v_a2 is real positive) and
+    ``eigenvalues`` (all four).
+    """
+    p_o = _po(model, p_o)
+    J = model.jacobian(np.zeros(4), p_o, Omega)
+    lam, V = np.linalg.eig(J)
+    # the upper-half-plane root with the largest real part
+    cand = [k for k in range(4) if lam[k].imag >= 0] or list(range(4))
+    k = max(cand, key=lambda k: lam[k].real)
+    v = V[:, k]
+    v = v / np.hypot(abs(v[0]), abs(v[1]))
+    if abs(v[1]) > 0:
+        v = v * (abs(v[1]) / v[1])
+    return {"growth_rate": float(lam[k].real), "frequency_hz": float(abs(lam[k].imag) / (2 * math.pi)),
+            "eigenvalue": complex(lam[k]), "vector": v, "eigenvalues": lam}
+
+
+def _trial_orbit(v, A, omega, phases):
+    """States A Re(v e^{i phi}) on the linear eigen-ellipse (rates use the frequency ``omega``)."""
+    z = np.exp(1j * phases)[:, None] * v[None, :]
+    X = A * z.real
+    # keep position and rate consistent with a harmonic motion at omega
+    X[:, 2:] = A * (1j * omega * z[:, :2]).real
+    return X
+
+
+def energy_balance_amplitude(model, p_o, Omega, v, omega, a_range=(1e-8, 1e-2), n_scan=36, n_phase=48):
+    """Amplitude at which the friction forces do no net work on the linear eigen-ellipse.
+
+    For the trial motion x(phi) = A Re(v e^{i phi}) with phi = omega t, the
+    work per cycle of the model forces, W(A) = mean_phi a'.f_a(x), vanishes
+    on a true periodic orbit (the gyroscopic and conservative forces do no
+    net work); W > 0 means the oscillation grows.  The first sign change of
+    W from + to - on a log-spaced scan of A is refined with Brent's method.
+
+    Parameters
+    ----------
+    v : ndarray (4,) complex
+        Shape (from :func:`linear_start`).
+    omega : float
+        Circular frequency, rad/s.
+    a_range : (float, float)
+        Scan range of A, m kg^1/2.
+
+    Returns
+    -------
+    float
+        A in m kg^1/2 (half-axis scale of the ellipse: |a| ranges over
+        A min|v| ... A max|v|), or nan if W does not change sign.
+    """
+    p_o = _po(model, p_o)
+    ph = 2 * math.pi * np.arange(n_phase) / n_phase
+    out = np.empty(4)
+
+    def W(logA):
+        X = _trial_orbit(v, math.exp(logA), omega, ph)
+        w = 0.0
+        for x in X:
+            f = model.rhs(x, p_o, Omega, out)
+            w += x[2] * f[2] + x[3] * f[3]
+        return w / n_phase / math.exp(2 * logA)
+
+    la = np.linspace(math.log(a_range[0]), math.log(a_range[1]), n_scan)
+    w = [W(l) for l in la]
+    for i in range(n_scan - 1):
+        if w[i] > 0 >= w[i + 1]:
+            return math.exp(optimize.brentq(W, la[i], la[i + 1], xtol=1e-4))
+    return float("nan")
+
+
+# ----------------------------------------------------------------------------------------------
+# driver
+# ----------------------------------------------------------------------------------------------
+@dataclass
+class LimitCycleResult:
+    """Limit cycle of the nonlinear model and its one-period analysis.
+
+    Attributes
+    ----------
+    converged : bool
+        True if a periodic orbit was found to the tolerance.
+    reason : str
+        Why not (empty when converged).
+    a1_amplitude, a2_amplitude : float
+        Half peak-to-peak of a1(t), a2(t) over one period, m kg^1/2.
+    frequency_hz : float
+        1 / T, Hz.
+    period : float
+        T, s.
+    psi_min, psi_max : float
+        Range of the wave index psi = a2' a1 - a2 a1' over the cycle, m^2 kg / s.
+    stick_fraction : float
+        Fraction of the contact area (both faces) whose slip speed falls below
+        the creep-peak speed ``v_stick`` at any time in the cycle (Fig. 11a), 1.
+    stick_fraction_min, stick_fraction_max : float
+        Range of the instantaneous stick fraction, 1.
+    tension_fraction : float
+        Area fraction (both faces) with N < 0 at any time in the cycle, 1.
+    tension_fraction_max : float
+        Largest instantaneous tension fraction, 1.
+    torque_mean, torque_min, torque_max : float
+        Brake torque over the cycle, N m.
+    torque_steady : float
+        Steady-sliding torque on the same grid, N m.
+    floquet_max_abs : float
+        Largest |Floquet multiplier| excluding the trivial one.
+    multipliers : list of (re, im)
+    growth_rate : float
+        Linear growth rate of the equilibrium (Jacobian of the model at x = 0), 1/s.
+    linear_frequency_hz : float
+        Frequency of the least-stable linear root, Hz.
+    merged : bool or None
+        Whether the doublet is mode-merged at (p_o, Omega) (Appendix B
+        discriminant < 0).
+    build_up_time : float
+        Rough time for the oscillation to grow from |a| = 1e-6 m kg^1/2 to
+        the cycle amplitude at the linear growth rate, s (a lower bound: the
+        growth slows near saturation).
+    v_stick : float
+        Slip speed below which a point counts as sticking (peak of Eq. 19), m/s.
+    notes : list of str
+        Caveats (e.g. a friction curve without a negative-slope branch).
+    residual : float
+    iterations : int
+    n_steps : int
+        RK4 steps per period.
+    grid : (int, int)
+    contact : str
+    wall_time : float
+        Total wall time, s (including the numba warm-up).
+    solve_time : float
+        Wall time without the warm-up (compilation of the kernels), s.
+    timing : dict
+        Wall time per stage, s.
+    x0 : list
+        Orbit state on the section.
+    """
+
+    converged: bool
+    reason: str = ""
+    a1_amplitude: float = float("nan")
+    a2_amplitude: float = float("nan")
+    frequency_hz: float = float("nan")
+    period: float = float("nan")
+    psi_min: float = float("nan")
+    psi_max: float = float("nan")
+    stick_fraction: float = float("nan")
+    stick_fraction_min: float = float("nan")
+    stick_fraction_max: float = float("nan")
+    tension_fraction: float = float("nan")
+    tension_fraction_max: float = float("nan")
+    torque_mean: float = float("nan")
+    torque_min: float = float("nan")
+    torque_max: float = float("nan")
+    torque_steady: float = float("nan")
+    floquet_max_abs: float = float("nan")
+    multipliers: list = field(default_factory=list)
+    growth_rate: float = float("nan")
+    linear_frequency_hz: float = float("nan")
+    merged: object = None
+    build_up_time: float = float("nan")
+    v_stick: float = float("nan")
+    notes: list = field(default_factory=list)
+    residual: float = float("nan")
+    iterations: int = 0
+    n_steps: int = 0
+    grid: tuple = (0, 0)
+    contact: str = ""
+    wall_time: float = float("nan")
+    solve_time: float = float("nan")
+    timing: dict = field(default_factory=dict)
+    x0: list = field(default_factory=list)
+    orbit: object = field(default=None, repr=False)
+    analysis: object = field(default=None, repr=False)
+
+    def to_dict(self):
+        """JSON-ready dict (without the orbit and analysis objects)."""
+        d = {k: v for k, v in asdict(self).items() if k not in ("orbit", "analysis")}
+        d["grid"] = list(self.grid)
+        return d
+
+
+def _finish(res, timing, t_start):
+    res.timing = timing
+    res.wall_time = time.perf_counter() - t_start
+    res.solve_time = res.wall_time - timing.get("warmup", 0.0)
+    return res
+
+
+def limit_cycle(model, p_o=None, Omega=5.0, n_steps=40, tol=1e-10, x0=None, T0=None, settle_periods=0,
+                min_growth_rate=0.0, analyse=True, n_t=None, max_iter=30, method="rk4"):
+    """Find and analyse the limit cycle of ``model`` at (p_o, Omega).
+
+    Stages: linear eigenpair of the Jacobian at x = 0 (if the equilibrium is
+    stable, or its growth rate is below ``min_growth_rate``, no cycle is
+    sought and ``reason`` says so); energy-balance amplitude on the unstable
+    eigen-ellipse (:func:`energy_balance_amplitude`); ``settle_periods``
+    periods of transient to shed the mismatch of the ellipse shape; Newton
+    shooting (:func:`find_periodic_orbit`); one-period analysis
+    (:func:`brakesqueal.stickslip.cycle_analysis`).
+
+    Parameters
+    ----------
+    model : ContactModel
+    p_o : float or None
+        Pre-stress, Pa (None: the model's default).
+    Omega : float
+        Disc speed, rad/s.
+    n_steps : int
+        RK4 steps per period.
+    tol : float
+        Newton tolerance (scaled relative residual).
+    x0, T0 : array_like (4,), float, optional
+        Start state and period guess instead of the linear estimate.
+    settle_periods : int
+        Transient periods before Newton (0 = none; the energy-balance start
+        is close enough for Newton at the paper's conditions).
+    min_growth_rate : float
+        Smallest linear growth rate (1/s) for which a cycle is sought.
+    analyse : bool
+        Run the one-period analysis.
+    n_t : int or None
+        Time points of the analysis (default 320).
+    max_iter : int
+        Newton iterations.
+    method : {"rk4", "lawson"}
+        One-step method of the period map.
+
+    Returns
+    -------
+    LimitCycleResult
+    """
+    from .stickslip import cycle_analysis
+
+    t_start = time.perf_counter()
+    p_o = _po(model, p_o)
+    timing = {}
+    # first calls compile the numba kernels: time them separately
+    z = np.full(4, 1e-12)
+    model.rhs(z, p_o, Omega)
+    _advance(model, z, 1e-7, 1, p_o, Omega, method)
+    timing["warmup"] = time.perf_counter() - t_start
+    res = LimitCycleResult(converged=False, n_steps=int(n_steps), grid=tuple(model.grid), contact=model.contact)
+    lin = linear_start(model, p_o, Omega)
+    res.growth_rate = lin["growth_rate"]
+    res.linear_frequency_hz = lin["frequency_hz"]
+    res.v_stick = float(model.v_stick)
+    try:
+        from .linear import linear_coefficients, merge_discriminant
+        res.merged = bool(merge_discriminant(linear_coefficients(model.params.updated(p_o=p_o), Omega)) < 0)
+    except ValueError:  # e.g. Omega outside the linear model's range
+        res.merged = None
+    fr = model.params.friction
+    if fr.law != 0:
+        from .friction import friction_curve_extremum
+        ext = friction_curve_extremum(fr, v_max=max(50.0, 10.0 / max(fr.beta2, 1e-3)))
+        if not ext["has_negative_slope"]:
+            res.notes.append(
+                "the friction curve has no negative-slope branch (mu rises monotonically with slip speed), "
+                "so every point is on the creep branch at all times: the stick fraction is 1 by definition "
+                "and carries no stick-slip information")
+    timing["linear"] = time.perf_counter() - t_start - timing["warmup"]
+    if x0 is None:
+        if not lin["growth_rate"] > min_growth_rate:
+            res.reason = (f"steady sliding is {'stable' if lin['growth_rate'] <= 0 else 'only weakly unstable'}: "
+                          f"linear growth rate {lin['growth_rate']:.4g} 1/s "
+                          f"({'<=' if lin['growth_rate'] <= 0 else '<'} {min_growth_rate:g} 1/s); "
+                          "no limit cycle is sought")
+            return _finish(res, timing, t_start)
+        omega = 2 * math.pi * lin["frequency_hz"]
+        t1 = time.perf_counter()
+        A = energy_balance_amplitude(model, p_o, Omega, lin["vector"], omega)
+        timing["energy_balance"] = time.perf_counter() - t1
+        if not math.isfinite(A):
+            res.reason = "no amplitude balances the friction work on the unstable eigen-ellipse"
+            return _finish(res, timing, t_start)
+        v = lin["vector"]
+        phi = math.atan2(-v[1].real, v[1].imag) if abs(v[1]) > 0 else 0.0  # Re(v2 e^{i phi}) = 0
+        x = _trial_orbit(v, A, omega, np.array([phi, phi + math.pi]))
+        x = x[0] if x[0][0] > 0 else x[1]
+        T = 1.0 / lin["frequency_hz"]
+    else:
+        x = np.array(x0, dtype=float)
+        T = float(T0) if T0 is not None else 2 * math.pi / model.wn
+    t1 = time.perf_counter()
+    dt = T / n_steps
+    if settle_periods:
+        x = _advance(model, x, dt, int(settle_periods * n_steps), p_o, Omega, method)
+    x, _ = to_section(model, x, p_o, Omega, dt)
+    timing["settle"] = time.perf_counter() - t1
+    t1 = time.perf_counter()
+    orb = find_periodic_orbit(model, x, p_o, Omega, T, n_steps=n_steps, tol=tol, max_iter=max_iter, method=method)
+    timing["newton"] = time.perf_counter() - t1
+    res.orbit = orb
+    res.converged = orb.converged
+    if not orb.converged:
+        res.reason = f"Newton shooting did not converge (residual {orb.residual:.3g} after {orb.iterations} iterations)"
+    res.period = float(orb.period)
+    res.frequency_hz = float(orb.frequency_hz)
+    res.floquet_max_abs = float(orb.floquet_max_abs)
+    res.multipliers = [[float(m.real), float(m.imag)] for m in orb.multipliers]
+    res.residual = orb.residual
+    res.iterations = orb.iterations
+    res.x0 = [float(v) for v in orb.x0]
+    if res.growth_rate > 0:
+        res.build_up_time = float(math.log(max(np.hypot(orb.x0[0], orb.x0[1]), 1e-6) / 1e-6) / res.growth_rate)
+    if orb.converged and orb.floquet_max_abs >= 1.0:
+        res.notes.append(f"the periodic orbit is unstable (largest non-trivial |Floquet multiplier| "
+                         f"{orb.floquet_max_abs:.6f} >= 1): it is not the observed steady oscillation")
+    if orb.converged and res.merged is False:
+        res.notes.append("the doublet is not mode-merged at this operating point")
+    if analyse and np.all(np.isfinite(orb.x0)):
+        t1 = time.perf_counter()
+        an = cycle_analysis(model, orb, p_o, Omega, n_t=n_t)
+        timing["analysis"] = time.perf_counter() - t1
+        res.analysis = an
+        for k in ("a1_amplitude", "a2_amplitude", "psi_min", "psi_max", "stick_fraction", "stick_fraction_min",
+                  "stick_fraction_max", "tension_fraction", "tension_fraction_max", "torque_mean", "torque_min",
+                  "torque_max", "torque_steady"):
+            setattr(res, k, float(an[k]))
+    return _finish(res, timing, t_start)
+
+
+# ----------------------------------------------------------------------------------------------
+# command line: ``brakesqueal limit-cycle``
+# ----------------------------------------------------------------------------------------------
+def _parse_grid(text):
+    try:
+        a, b = str(text).lower().split("x")
+        g = (int(a), int(b))
+    except ValueError:
+        raise ValueError(f"--grid = {text!r} must be M_RxM_THETA with two integers >= 1, e.g. 16x40") from None
+    if g[0] < 1 or g[1] < 1:
+        raise ValueError(f"--grid = {text!r} is outside the allowed range: both counts must be integers >= 1")
+    return g
+
+
+def add_cli_parser(sub):
+    """Register ``limit-cycle`` on an argparse subparsers object (see :mod:`brakesqueal.cli`)."""
+    p = sub.add_parser(
+        "limit-cycle", help="periodic orbit (steady squeal) of the nonlinear contact model",
+        description="Limit cycle of the nonlinear one-doublet model (Sec. 4, Figs 8, 10, 11) by Newton "
+                    "shooting on the section a2 = 0, a1 > 0, with Floquet multipliers and the one-period "
+                    "stick/tension/torque analysis.  Defaults: Table 1, n = 7, zeta = 0, Omega = 5 rad/s, "
+                    "Eq. (19) with the printed values (mu_s = .5, mu_k = .3, beta1 = 20, beta2 = 1 s/m).")
+    p.add_argument("--omega", type=float, default=5.0, metavar="OMEGA", help="disc speed Omega, rad/s (default 5)")
+    p.add_argument("--zeta", type=float, default=0.0, help="modal damping ratio zeta_n (default 0, as Figs 8, 10)")
+    p.add_argument("--n", type=int, default=7, help="nodal diameters of the doublet (default 7)")
+    p.add_argument("--friction", choices=("constant", "curve", "text-curve"), default="curve",
+                   help="constant mu, Eq. (19) with the printed values (curve, default) or with "
+                        "beta1 = 1, beta2 = 20 s/m (text-curve)")
+    p.add_argument("--mu", type=float, default=None, help="constant friction coefficient (--friction constant; default 0.5)")
+    p.add_argument("--mu-s", type=float, default=None, help="Eq. (19) static level mu_s")
+    p.add_argument("--mu-k", type=float, default=None, help="Eq. (19) kinetic level mu_k")
+    p.add_argument("--beta1", type=float, default=None, help="Eq. (19) beta1, s/m")
+    p.add_argument("--beta2", type=float, default=None, help="Eq. (19) beta2, s/m")
+    p.add_argument("--p-o", type=float, default=None, metavar="PA", help="pad pre-stress p_o, Pa (default N_o/A_c)")
+    p.add_argument("--grid", default="16x40", metavar="MRxMTH", help="contact grid M_r x M_theta (default 16x40)")
+    p.add_argument("--contact", choices=("bilateral", "unilateral"), default="bilateral",
+                   help="pads may pull the disc (bilateral, paper) or separate (unilateral)")
+    p.add_argument("--steps-per-period", type=int, default=40, metavar="N", help="RK4 steps per period (default 40)")
+    p.add_argument("--method", choices=("rk4", "lawson"), default="rk4", help="one-step method (default rk4)")
+    p.add_argument("--tol", type=float, default=1e-10, help="Newton tolerance on the relative residual")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=_run_cli)
+    return p
+
+
+def _cli_params(args):
+    from .params import FRICTION_CONSTANT, BrakeParams, FrictionParams, check_range
+
+    if args.friction == "constant":
+        for nm in ("mu_s", "mu_k", "beta1", "beta2"):
+            if getattr(args, nm) is not None:
+                raise ValueError(f"--{nm.replace('_', '-')} is only used with --friction curve or text-curve")
+        fr = FrictionParams(law=FRICTION_CONSTANT, mu=0.5 if args.mu is None else args.mu)
+    else:
+        if args.mu is not None:
+            raise ValueError("--mu is only used with --friction constant")
+        base = FrictionParams.paper_curve() if args.friction == "curve" else FrictionParams.text_curve()
+        kw = {nm: getattr(args, nm) for nm in ("mu_s", "mu_k", "beta1", "beta2") if getattr(args, nm) is not None}
+        fr = base if not kw else FrictionParams(**{**{k: getattr(base, k) for k in
+                                                      ("law", "mu", "mu_s", "mu_k", "beta1", "beta2")}, **kw})
+    p = BrakeParams(friction=fr, zeta=args.zeta, n=args.n)
+    if args.p_o is not None:
+        p = p.updated(p_o=args.p_o)
+    check_range("omega", args.omega, 0.0, 1e4, lo_open=False, unit="rad/s")
+    if args.steps_per_period < 4:
+        raise ValueError(f"--steps-per-period = {args.steps_per_period} is outside the allowed range: an integer >= 4")
+    check_range("tol", args.tol, 0.0, 1e-2, unit="1")
+    return p
+
+
+def _run_cli(args):
+    from .cli import print_json
+    from .contact import ContactModel
+
+    p = _cli_params(args)
+    grid = _parse_grid(args.grid)
+    t0 = time.perf_counter()
+    model = ContactModel(p, grid=grid, contact=args.contact)
+    res = limit_cycle(model, Omega=args.omega, n_steps=args.steps_per_period, tol=args.tol, method=args.method)
+    out = {"Omega": args.omega, "zeta": p.zeta, "n": p.n, "friction": args.friction,
+           "mu_s": p.friction.mu_s, "mu_k": p.friction.mu_k, "beta1": p.friction.beta1,
+           "beta2": p.friction.beta2, "mu": p.friction.mu, "p_o": p.pads.p_o, "method": args.method,
+           **res.to_dict()}
+    out["wall_time_total"] = time.perf_counter() - t0  # includes model set-up and JIT compilation
+    if args.json:
+        print_json(out)
+        return 0
+    print(f"limit cycle, n = {p.n}, Omega = {args.omega:g} rad/s, zeta = {p.zeta:g}, friction {args.friction}, "
+          f"{args.contact}, grid {grid[0]}x{grid[1]}, {args.steps_per_period} steps/period")
+    print(f"  linear growth rate {res.growth_rate:.4g} 1/s at {res.linear_frequency_hz:.3f} Hz, merged: {res.merged}")
+    if not res.converged:
+        print(f"  no limit cycle: {res.reason}")
+    else:
+        print(f"  a1, a2 amplitude   {res.a1_amplitude:.6e}, {res.a2_amplitude:.6e} m kg^1/2")
+        print(f"  frequency          {res.frequency_hz:.4f} Hz")
+        print(f"  psi range          {res.psi_min:.4e} .. {res.psi_max:.4e} m^2 kg/s")
+        print(f"  stick zone         {res.stick_fraction:.4f} of the area (instantaneous "
+              f"{res.stick_fraction_min:.4f} .. {res.stick_fraction_max:.4f})")
+        print(f"  tension zone       {res.tension_fraction:.4f} of the area (max instantaneous "
+              f"{res.tension_fraction_max:.4f})")
+        print(f"  brake torque       mean {res.torque_mean:.3f} N m ({res.torque_min:.2f} .. {res.torque_max:.2f}), "
+              f"steady sliding {res.torque_steady:.3f} N m")
+        print(f"  Floquet max |mu|   {res.floquet_max_abs:.6f} (excluding the trivial multiplier)")
+    for note in res.notes:
+        print(f"  note: {note}")
+    print(f"  wall time          {out['wall_time_total']:.2f} s (solver {res.solve_time:.2f} s after "
+          f"{res.timing.get('warmup', 0.0):.2f} s of kernel compilation)")
+    return 0
