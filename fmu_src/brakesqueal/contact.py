@@ -293,13 +293,14 @@ class ContactModel:
         key = (float(dt), float(p_o), float(Omega))
         ops = self._lawson_cache.get(key)
         if ops is None:
-            from scipy.linalg import expm
+            from .expm_small import expm_scaled
             from .linear import linear_coefficients, state_matrix
             if len(self._lawson_cache) > 64:
                 self._lawson_cache.clear()
             L = state_matrix(linear_coefficients(self.params.updated(p_o=p_o), Omega))
-            ops = (np.ascontiguousarray(L), np.ascontiguousarray(expm(0.5 * dt * L)),
-                   np.ascontiguousarray(expm(dt * L)))
+            sc = (1.0, 1.0, self.wn, self.wn)
+            ops = (np.ascontiguousarray(L), np.ascontiguousarray(expm_scaled(0.5 * dt * L, sc)),
+                   np.ascontiguousarray(expm_scaled(dt * L, sc)))
             self._lawson_cache[key] = ops
         return ops
 

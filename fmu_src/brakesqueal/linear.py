@@ -15,7 +15,8 @@ radial-dissipation and friction-slope terms are set to zero, as in Fig. 4.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy import optimize
@@ -76,9 +77,22 @@ class LinearCoefficients:
         return asdict(self)
 
 
-def _radial_quadrature(r_i, r_o, m=64):
+@lru_cache(maxsize=128)
+def _radial_quadrature(disc, n, r_i, r_o, m=64):
+    """Gauss-Legendre nodes on [r_i, r_o] and the weighted radial shape factors (cached).
+
+    Returns r (m) and G (5, m): rows w R^2 r, w R^2 / r, w R'^2 r, w R^2, w R'^2, with
+    the quadrature weights w folded in, so that int f(r) R^2 r dr = G[0] @ f.
+    """
     x, w = np.polynomial.legendre.leggauss(m)
-    return 0.5 * (r_o - r_i) * (x + 1) + r_i, 0.5 * (r_o - r_i) * w
+    r = 0.5 * (r_o - r_i) * (x + 1) + r_i
+    w = 0.5 * (r_o - r_i) * w
+    mode = plate_mode(disc, n)
+    R, R1 = mode.R(r), mode.R(r, 1)
+    G = np.array([w * R**2 * r, w * R**2 / r, w * R1**2 * r, w * R**2, w * R1**2])
+    r.setflags(write=False)
+    G.setflags(write=False)
+    return r, G
 
 
 def linear_coefficients(p: BrakeParams, Omega=0.0, appendix_b_only=False, n_quad=64):
@@ -96,8 +110,7 @@ def linear_coefficients(p: BrakeParams, Omega=0.0, appendix_b_only=False, n_quad
     Omega = check_range("Omega", Omega, 0.0, None, lo_open=False, unit="rad/s")
     n, d, pad, fr = p.n, p.disc, p.pads, p.friction
     mode = plate_mode(d, n)
-    r, w = _radial_quadrature(pad.r_i, pad.r_o, n_quad)
-    R, R1 = mode.R(r), mode.R(r, 1)
+    r, G = _radial_quadrature(d, n, pad.r_i, pad.r_o, n_quad)
     Ic, Is = sector_integrals(n, pad.theta_c)
     po, kc, hh = pad.p_o, pad.k_c, 0.5 * d.h
     sliding = Omega > 0.0
@@ -107,25 +120,24 @@ def linear_coefficients(p: BrakeParams, Omega=0.0, appendix_b_only=False, n_quad
     else:
         mu = friction_coefficient(fr, r * Omega)
         dmu = friction_slope(fr, r * Omega) if sliding else np.zeros_like(r)
-
-    def I(f):
-        return float(np.sum(w * f))
-
+    # I[k, j] = int (row k of G) * (1, mu, mu^2, dmu)[j] dr ; rows: R^2 r, R^2/r, R'^2 r, R^2, R'^2
+    I = G @ np.stack([np.ones_like(mu), mu, mu * mu, dmu], axis=1)
+    rr = 1.0 / r**2  # for int mu (R/r)^2 = int (mu / r^2) R^2
     on2 = mode.omega**2
-    Kc = 2 * kc * I(R**2 * r)
-    G_th = 2 * po * n**2 * hh * I((1 + mu**2) * R**2 / r)
-    G_r = 2 * po * hh * I(R1**2 * r)
+    Kc = 2 * kc * I[0, 0]
+    G_th = 2 * po * n**2 * hh * (I[1, 0] + I[1, 2])
+    G_r = 2 * po * hh * I[2, 0]
     Om1 = on2 - n**2 * Omega**2 + Kc * Ic + G_th * Is + G_r * Ic
     Om2 = on2 - n**2 * Omega**2 + Kc * Is + G_th * Ic + G_r * Is
-    kmu = 2 * n * kc * hh * I(mu * R**2)
-    pmu3 = 2 * po * n**3 * hh**2 * I(mu * (R / r) ** 2)
-    pmu1 = 2 * po * n * hh**2 * I(mu * R1**2)
+    kmu = 2 * n * kc * hh * I[3, 1]
+    pmu3 = 2 * po * n**3 * hh**2 * float(G[3] @ (mu * rr))
+    pmu1 = 2 * po * n * hh**2 * I[4, 1]
     b1 = kmu * Is + pmu3 * Ic + (-pmu3 + pmu1) * Is
     b2 = -kmu * Ic - pmu3 * Is + (pmu3 - pmu1) * Ic
     if sliding:
-        rd = 2 * po / Omega * hh**2 * I(R1**2 * mu)
-        ns = 2 * po * (n * hh) ** 2 * I(R**2 / r * dmu)
-        es = 0.0 if appendix_b_only else 2 * po * hh**2 * Omega * n**3 * I(dmu * R**2 / r)
+        rd = 2 * po / Omega * hh**2 * I[4, 1]
+        ns = 2 * po * (n * hh) ** 2 * I[1, 3]
+        es = 0.0 if appendix_b_only else 2 * po * hh**2 * Omega * n**3 * I[1, 3]
     else:
         rd = ns = es = 0.0
     Rd1, Rd2 = rd * Ic, rd * Is

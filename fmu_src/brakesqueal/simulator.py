@@ -18,8 +18,8 @@ import math
 import pickle
 
 import numpy as np
-from scipy.linalg import expm
 
+from .expm_small import expm_scaled
 from .linear import linear_coefficients, state_matrix
 from .params import BrakeParams, FRICTION_CONSTANT, check_range
 from .friction import friction_coefficient
@@ -152,7 +152,8 @@ class BrakeSimulator:
             if len(self._cache) > 256:
                 self._cache.clear()
             c = linear_coefficients(self.params.updated(p_o=self.p_o), self.Omega)
-            P = expm(state_matrix(c) * dt)
+            w = c.omega_n
+            P = expm_scaled(state_matrix(c) * dt, (1.0, 1.0, w, w))
             self._cache[key] = P
         return P
 
