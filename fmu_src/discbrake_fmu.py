@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from fmu_vars import Experiment, TableSlave, Var
 
 from brakesqueal.params import BrakeParams
@@ -107,7 +109,7 @@ VARIABLES = (
     _par("a1_dot_start", "m.kg0.5/s", "initial da1/dt", 0.0, -_VMAX, _VMAX, nominal=1e-2),
     _par("a2_dot_start", "m.kg0.5/s", "initial da2/dt", 0.0, -_VMAX, _VMAX, nominal=1e-2),
     _par("max_internal_step", "s", "largest internal step; 0 = automatic (1/8 squeal period linear, "
-         "1/40 nonlinear)", 0.0, 0.0, 1.0, nominal=1e-5, display_unit="ms"),
+         "1/40 nonlinear)", 0.0, 0.0, 0.1, nominal=1e-5, display_unit="ms"),
 )
 
 EXPERIMENT = Experiment(start_time=0.0, stop_time=0.05, step_size=1e-4)
@@ -143,7 +145,8 @@ class DiscBrake(TableSlave):
         sim.set_inputs(values["p_o"], values["Omega"])
 
     def step_model(self, sim, h):
-        sim.step(h)
+        with np.errstate(all="ignore"):  # overflow is reported as FloatingPointError -> fmi2Discard
+            sim.step(h)
 
     def model_outputs(self, sim):
         return sim.outputs()
@@ -170,8 +173,6 @@ def reference_inputs():
     -------
     numpy structured array with fields ``time`` (s), ``p_o`` (Pa), ``Omega`` (rad/s).
     """
-    import numpy as np
-
     t = np.array([0.0, 0.01, 0.02, 0.035, 0.035, 0.05])
     om = np.array([0.0, 0.0, 10.0, 10.0, 20.0, 20.0])
     p0 = _P.pads.p_o

@@ -1,0 +1,141 @@
+"""Shared fixtures: the FMUs are built once per test session.
+
+``built_fmus`` runs ``build_fmu.build(dest=<tmp>)`` and returns ``{model name: Path}``;
+the cross-check files (``<name>_ref.csv`` ...) are next to each FMU.
+``fmu_instance`` opens FMU2Slave instances of the built DiscBrake.fmu with a
+logger that records every message.
+"""
+from __future__ import annotations
+
+import sys
+from ctypes import byref
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+for p in (ROOT, ROOT / "fmu_src"):
+    if str(p) not in sys.path:
+        sys.path.insert(0, str(p))
+
+
+@pytest.fixture(scope="session")
+def built_fmus(tmp_path_factory):
+    """Build every model of build_fmu.MODELS once; return {MODEL_NAME: Path to .fmu}."""
+    import build_fmu
+
+    dest = tmp_path_factory.mktemp("dist")
+    return build_fmu.build(dest=dest)
+
+
+@pytest.fixture(scope="session")
+def discbrake_fmu(built_fmus):
+    return built_fmus["DiscBrake"]
+
+
+@pytest.fixture(scope="session")
+def discbrake_md(discbrake_fmu):
+    from fmpy import read_model_description
+
+    return read_model_description(str(discbrake_fmu))
+
+
+@pytest.fixture(scope="session")
+def discbrake_dir(discbrake_fmu, tmp_path_factory):
+    from fmpy import extract
+
+    return extract(str(discbrake_fmu), str(tmp_path_factory.mktemp("discbrake_unzipped")))
+
+
+class Instance:
+    """An FMU2Slave of DiscBrake with recorded log messages and name-based access.
+
+    Attributes
+    ----------
+    slave : fmpy.fmi2.FMU2Slave
+    log : list of (status, category, message)
+    """
+
+    def __init__(self, md, unzip_dir, name="inst", logging_on=False):
+        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+        from fmpy.fmi1 import calloc, free
+        from fmpy.logging import addLoggerProxy
+
+        self.md = md
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.var = {v.name: v for v in md.modelVariables}
+        self.log = []
+
+        def logger(env, inst, status, category, message):
+            self.log.append((status, (category or b"").decode(), (message or b"").decode()))
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(logger)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(cb))
+        self._cb = cb  # keep alive
+        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir,
+                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self.slave.instantiate(callbacks=cb, loggingOn=logging_on)
+        self.t = 0.0
+
+    # -- convenience
+    def set(self, **values):
+        for name, val in values.items():
+            t = self.var[name].type
+            fn = {"Real": self.slave.setReal, "Integer": self.slave.setInteger,
+                  "Boolean": self.slave.setBoolean}[t]
+            fn([self.vr[name]], [val])
+
+    def get(self, *names):
+        out = []
+        for name in names:
+            t = self.var[name].type
+            fn = {"Real": self.slave.getReal, "Integer": self.slave.getInteger,
+                  "Boolean": self.slave.getBoolean}[t]
+            out.append(fn([self.vr[name]])[0])
+        return out if len(out) > 1 else out[0]
+
+    def init(self, start_time=0.0, **params):
+        self.slave.setupExperiment(startTime=start_time)
+        self.set(**params)
+        self.slave.enterInitializationMode()
+        self.slave.exitInitializationMode()
+        self.t = start_time
+
+    def step(self, h):
+        self.slave.doStep(self.t, h)
+        self.t += h
+
+    def messages(self, min_status=0):
+        return [m for s, _, m in self.log if s >= min_status]
+
+    def free(self):
+        try:
+            self.slave.terminate()
+        except Exception:
+            pass
+        self.slave.freeInstance()
+
+
+OUTPUT_NAMES = ("a1", "a2", "a1_dot", "a2_dot", "psi", "brake_torque", "w_probe", "stick_fraction")
+
+
+@pytest.fixture
+def fmu_instance(discbrake_md, discbrake_dir):
+    """Factory ``fmu_instance(name="inst", logging_on=False) -> Instance``; all are freed afterwards."""
+    made = []
+
+    def make(name="inst", logging_on=False):
+        inst = Instance(discbrake_md, discbrake_dir, name=name, logging_on=logging_on)
+        made.append(inst)
+        return inst
+
+    yield make
+    for inst in made:
+        try:
+            inst.free()
+        except Exception:
+            pass
