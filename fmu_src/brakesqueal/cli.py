@@ -1,0 +1,195 @@
+"""Command-line interface: ``brakesqueal <subcommand> ...`` (also ``python -m brakesqueal``).
+
+Subcommands are registered in :data:`SUBCOMMANDS`, a list of
+``(name, add_parser_function)``.  ``add_parser_function(subparsers)`` must
+create its parser with ``subparsers.add_parser(name, ...)`` and set
+``func=handler`` on it (``parser.set_defaults(func=handler)``), where
+``handler(args) -> int`` is the exit status.  To add a subcommand, define its
+add function in your own module and append one entry to :data:`SUBCOMMANDS`
+(or call :func:`register_subcommand`); nothing else here needs to change.
+
+Conventions: SI units everywhere; ``--json`` prints machine-readable JSON on
+stdout; invalid input prints ``brakesqueal <cmd>: error: <message naming the
+parameter>`` on stderr and exits with status 2 (no traceback).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+
+__all__ = ["SUBCOMMANDS", "register_subcommand", "build_parser", "main"]
+
+
+class CLIError(Exception):
+    """Invalid user input: printed without traceback, exit status 2."""
+
+
+def _jsonable(obj):
+    """Replace non-finite floats by None so the output is strict JSON."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if hasattr(obj, "item") and callable(obj.item):  # numpy scalar
+        return _jsonable(obj.item())
+    return obj
+
+
+def print_json(obj, file=None):
+    """Print ``obj`` as indented strict JSON (NaN/inf -> null)."""
+    print(json.dumps(_jsonable(obj), indent=2), file=file or sys.stdout)
+
+
+# -- modes ---------------------------------------------------------------------------
+def _add_modes(sub):
+    p = sub.add_parser("modes", help="natural frequencies of the clamped-free disc (Bessel solution)",
+                       description="Natural frequencies omega_n (rad/s) and f_n (Hz) of the annular "
+                                   "disc clamped at a_i and free at a_o, Table 1 geometry.")
+    p.add_argument("--n", type=int, action="append", metavar="N",
+                   help="nodal-diameter number (repeatable; default 7)")
+    p.add_argument("--radial-order", type=int, default=0, metavar="S",
+                   help="number of nodal circles (0 = lowest root, default)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=_run_modes)
+    return p
+
+
+def _run_modes(args):
+    from .modes import frequency_parameter, plate_mode
+    from .params import DiscParams
+
+    disc = DiscParams()
+    out = []
+    for n in args.n or [7]:
+        if n < 0:
+            raise CLIError(f"--n: n = {n} is outside the allowed range: an integer >= 0")
+        if args.radial_order < 0:
+            raise CLIError(f"--radial-order = {args.radial_order} is outside the allowed range: an integer >= 0")
+        m = plate_mode(disc, n, args.radial_order)
+        out.append({"n": n, "radial_order": args.radial_order, "omega_rad_s": m.omega, "f_hz": m.f_hz,
+                    "lambda_sq": frequency_parameter(disc, m.omega), "k_per_m": m.k})
+    if args.json:
+        print_json(out)
+    else:
+        print(f"{'n':>3} {'s':>2} {'omega (rad/s)':>15} {'f (Hz)':>12} {'lambda^2':>10}")
+        for row in out:
+            print(f"{row['n']:>3d} {row['radial_order']:>2d} {row['omega_rad_s']:>15.3f} "
+                  f"{row['f_hz']:>12.3f} {row['lambda_sq']:>10.4f}")
+    return 0
+
+
+# -- stability -----------------------------------------------------------------------
+def _add_stability(sub):
+    p = sub.add_parser("stability", help="linear stability of Eq. (36) at one operating point",
+                       description="Eigenvalues of the linearised one-doublet model (Eq. 36, "
+                                   "Appendix B) at friction mu and disc speed Omega; defaults Table 1, "
+                                   "zeta = 2e-3, n = 7.")
+    p.add_argument("--mu", type=float, default=None,
+                   help="constant friction coefficient (default 0.5; with --friction curve it is unused)")
+    p.add_argument("--omega", type=float, default=0.0, metavar="OMEGA", help="disc speed Omega, rad/s (>= 0)")
+    p.add_argument("--zeta", type=float, default=2e-3, help="modal damping ratio zeta_n (default 2e-3)")
+    p.add_argument("--n", type=int, default=7, help="nodal diameters of the doublet (default 7)")
+    p.add_argument("--friction", choices=("constant", "curve"), default="constant",
+                   help="constant mu or the friction-velocity curve of Eq. (19)")
+    p.add_argument("--mu-s", type=float, default=None, help="Eq. (19) static level mu_s")
+    p.add_argument("--mu-k", type=float, default=None, help="Eq. (19) kinetic level mu_k")
+    p.add_argument("--beta1", type=float, default=None, help="Eq. (19) beta1, s/m")
+    p.add_argument("--beta2", type=float, default=None, help="Eq. (19) beta2, s/m")
+    p.add_argument("--p-o", type=float, default=None, metavar="PA", help="pad pre-stress p_o, Pa (default N_o/A_c)")
+    p.add_argument("--appendix-b-only", action="store_true",
+                   help="omit the friction-slope stiffness e1, e2 that Appendix B does not print")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=_run_stability)
+    return p
+
+
+def _run_stability(args):
+    from .linear import stability
+    from .params import FRICTION_CONSTANT, FRICTION_CURVE, BrakeParams
+
+    kw = {"zeta": args.zeta, "n": args.n,
+          "friction_law": FRICTION_CONSTANT if args.friction == "constant" else FRICTION_CURVE}
+    for name in ("mu", "mu_s", "mu_k", "beta1", "beta2", "p_o"):
+        v = getattr(args, name)
+        if v is not None:
+            kw[name] = v
+    p = BrakeParams().updated(**kw)
+    res = stability(p, args.omega, appendix_b_only=args.appendix_b_only)
+    res = {"mu": p.friction.mu if p.friction.law == FRICTION_CONSTANT else None,
+           "Omega": args.omega, "friction": args.friction, "zeta": p.zeta, "n": p.n,
+           "p_o": p.pads.p_o, **res}
+    res["eigenvalues_hz"] = [[re / (2 * math.pi), im / (2 * math.pi)] for re, im in res["eigenvalues"]]
+    if args.json:
+        print_json(res)
+        return 0
+    fr = f"mu = {res['mu']:g}" if res["mu"] is not None else "friction curve (Eq. 19)"
+    print(f"n = {p.n}, {fr}, Omega = {args.omega:g} rad/s, zeta = {p.zeta:g}, p_o = {p.pads.p_o:.6g} Pa")
+    print(f"  {'Re lambda (1/s)':>16} {'Im lambda (rad/s)':>18} {'f (Hz)':>11}")
+    for re, im in res["eigenvalues"]:
+        print(f"  {re:>16.4f} {im:>18.3f} {im / (2 * math.pi):>11.3f}")
+    print(f"  merged: {res['merged']}  (merge mu at Omega = 0: {res['merge_mu']:.4f})")
+    print(f"  stable: {res['stable']}  growth rate {res['growth_rate']:.4f} 1/s, "
+          f"squeal frequency {res['squeal_frequency_hz']:.3f} Hz")
+    for k in ("Omega1_sq", "Omega2_sq", "b1", "b2", "e1", "e2", "D1", "D2"):
+        print(f"  {k:>9} = {res[k]:.6e}")
+    return 0
+
+
+#: registered subcommands, in help order: (name, add_parser_function)
+SUBCOMMANDS = [
+    ("modes", _add_modes),
+    ("stability", _add_stability),
+]
+
+
+def register_subcommand(name, add_parser_function):
+    """Append a subcommand (see module docstring); replaces one of the same name."""
+    SUBCOMMANDS[:] = [(n, f) for n, f in SUBCOMMANDS if n != name]
+    SUBCOMMANDS.append((name, add_parser_function))
+
+
+def build_parser():
+    """The top-level :class:`argparse.ArgumentParser` with every registered subcommand."""
+    try:
+        from . import __version__ as version
+    except ImportError:  # pragma: no cover
+        version = "?"
+    parser = argparse.ArgumentParser(prog="brakesqueal",
+                                     description="Disc-brake squeal model of Kang, Krousgrill & Sadeghi (2009).")
+    parser.add_argument("--version", action="version", version=f"brakesqueal {version}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for _name, add in SUBCOMMANDS:
+        add(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Run the CLI with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:  # argparse: --help (0) or usage error (2)
+        return int(e.code) if isinstance(e.code, int) else (0 if e.code is None else 2)
+    if getattr(args, "func", None) is None:
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except (CLIError, ValueError) as e:
+        print(f"brakesqueal {args.command}: error: {e}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # e.g. piped into `head`
+        try:
+            sys.stdout = open(os.devnull, "w")
+        except OSError:  # pragma: no cover
+            pass
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
