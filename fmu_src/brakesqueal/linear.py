@@ -179,6 +179,7 @@ def merge_discriminant(c: LinearCoefficients):
     return (c.Omega1_sq - c.Omega2_sq) ** 2 + 4 * (c.b1 + c.e1) * (c.b2 + c.e2)
 
 
+@lru_cache(maxsize=256)
 def merge_mu(p: BrakeParams, Omega=0.0, mu_max=2.0):
     """Smallest constant mu at which the doublet merges, (O1^2-O2^2)^2 + 4 b1 b2 = 0.
 

@@ -8,7 +8,7 @@ naming the offending parameter and its allowed range.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, replace
 
 __all__ = [
     "DiscParams",
@@ -47,7 +47,7 @@ def check_range(name, value, lo=None, hi=None, lo_open=True, hi_open=True, unit=
     lo_s = "-inf" if lo is None else f"{lo:g}"
     hi_s = "inf" if hi is None else f"{hi:g}"
     rng = f"{'(' if lo_open else '['}{lo_s}, {hi_s}{')' if hi_open else ']'}"
-    u = f" {unit}" if unit else ""
+    u = f" {unit}" if unit and unit != "1" else ""
     ok = math.isfinite(v)
     if ok and lo is not None:
         ok = v > lo if lo_open else v >= lo
@@ -284,6 +284,3 @@ class BrakeParams:
         """Nested plain-dict form (JSON-serialisable)."""
         return asdict(self)
 
-
-def _field_names(cls):
-    return tuple(f.name for f in fields(cls))
