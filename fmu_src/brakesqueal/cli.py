@@ -140,10 +140,27 @@ def _run_stability(args):
     return 0
 
 
+def _add_host_env(sub):
+    sp = sub.add_parser("host-env", help="print the environment a C (non-Python) FMI host needs")
+    sp.add_argument("--json", action="store_true", help="print JSON")
+    sp.set_defaults(func=_cmd_host_env)
+
+
+def _cmd_host_env(args):
+    from .hostenv import format_environment, host_environment
+    env = host_environment()
+    if args.json:
+        print_json(env)
+    else:
+        print(format_environment(env))
+    return 0
+
+
 #: registered subcommands, in help order: (name, add_parser_function)
 SUBCOMMANDS = [
     ("modes", _add_modes),
     ("stability", _add_stability),
+    ("host-env", _add_host_env),
 ]
 
 
