@@ -7,6 +7,7 @@ import subprocess
 import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -164,12 +165,15 @@ def test_cross_check_files(discbrake_fmu, discbrake_md):
     d = Path(discbrake_fmu).parent
     opt = read_ref_opt_file(str(d / "DiscBrake_ref.opt"))
     assert opt == {"StartTime": 0.0, "StopTime": 0.05, "StepSize": 1e-4, "RelTol": 1e-4}
-    names = [v.name for v in discbrake_md.modelVariables]
-    inp = read_csv(str(d / "DiscBrake_in.csv"), variable_names=names)
+    names = {v.name for v in discbrake_md.modelVariables}
+    inp = read_csv(str(d / "DiscBrake_in.csv"))
     assert inp.dtype.names == ("time", "p_o", "Omega")
-    ref = read_csv(str(d / "DiscBrake_ref.csv"), variable_names=names)
-    for n in ("a1", "a2", "psi", "brake_torque", "wave_direction"):
-        assert n in ref.dtype.names
+    assert np.all(np.diff(inp["time"]) >= 0)
+    ref = read_csv(str(d / "DiscBrake_ref.csv"))
+    outputs = {v.name for v in discbrake_md.modelVariables if v.causality == "output"}
+    assert set(ref.dtype.names) == {"time"} | outputs
+    assert set(ref.dtype.names) - {"time"} <= names
+    assert np.all(np.isfinite(ref["a1"]))
     assert ref["time"][0] == 0.0 and ref["time"][-1] == pytest.approx(0.05)
     assert ref["a1"][0] == 1e-6
     assert ref["brake_torque"][-1] > 0  # Omega > 0 at the end of the input profile

@@ -1,0 +1,151 @@
+"""Overhead of DiscBrake.fmu against direct BrakeSimulator calls.
+
+Both paths run the same simulation: the default experiment (0.05 s, h = 1e-4 s,
+500 communication points, linear model) driven by the reference inputs of
+``DiscBrake_in.csv`` (p_o ramp, Omega profile), inputs held over each step.
+
+* FMU path: fmpy ``FMU2Slave`` loop: set p_o and Omega, ``doStep``, get every
+  Real output and ``wave_direction`` at each communication point;
+* direct path: ``BrakeSimulator.set_inputs``, ``step``, ``outputs()``.
+
+Each path runs ``--repeat`` times on fresh instances, interleaved; the minimum
+is reported.  An informational second scenario (constant inputs, Omega = 0,
+where the physics per step is cheapest) shows the raw per-step overhead.
+
+The last line is machine-readable: ``fmu_s=<s> direct_s=<s> ratio=<fmu/direct>``
+(target: ratio <= 1.10).  Usage: ``python benchmarks/bench_fmu.py [--fmu PATH] [--repeat N]``.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+for p in (ROOT, ROOT / "fmu_src"):
+    if str(p) not in sys.path:
+        sys.path.insert(0, str(p))
+
+OUT_REAL = ("a1", "a2", "a1_dot", "a2_dot", "psi", "brake_torque", "w_probe", "stick_fraction")
+
+
+def _signal(ts, vs, t):
+    """Value of a cross-check input column at t: linear between rows, after-event value at a repeated time."""
+    i = int(np.searchsorted(ts, t, side="right")) - 1
+    if i < 0:
+        return float(vs[0])
+    if i >= len(ts) - 1:
+        return float(vs[-1])
+    return float(vs[i] + (vs[i + 1] - vs[i]) * (t - ts[i]) / (ts[i + 1] - ts[i]))
+
+
+def _schedule(inputs, t0, t1, h):
+    """Communication points and the (p_o, Omega) held over each step (None: defaults)."""
+    n = int(round((t1 - t0) / h))
+    times = t0 + h * np.arange(n + 1)
+    if inputs is None:
+        return times, None
+    ts = inputs["time"]
+    inp = np.array([[_signal(ts, inputs["p_o"], t), _signal(ts, inputs["Omega"], t)] for t in times])
+    return times, inp
+
+
+def run_fmu(md, unzip_dir, times, inp):
+    from fmpy.fmi2 import FMU2Slave
+
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    s = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir, modelIdentifier="DiscBrake", instanceName="bench")
+    s.instantiate()
+    s.setupExperiment(startTime=times[0])
+    s.enterInitializationMode()
+    if inp is not None:
+        s.setReal([vr["p_o"], vr["Omega"]], list(inp[0]))
+    s.exitInitializationMode()
+    vin = [vr["p_o"], vr["Omega"]]
+    vout = [vr[n] for n in OUT_REAL]
+    vwd = [vr["wave_direction"]]
+    last = None
+    t_start = time.perf_counter()
+    for k in range(len(times) - 1):
+        if inp is not None:
+            s.setReal(vin, [float(inp[k, 0]), float(inp[k, 1])])
+        s.doStep(times[k], times[k + 1] - times[k])
+        last = (s.getReal(vout), s.getInteger(vwd))
+    elapsed = time.perf_counter() - t_start
+    s.terminate()
+    s.freeInstance()
+    return elapsed, last
+
+
+def run_direct(times, inp):
+    from brakesqueal.params import BrakeParams
+    from brakesqueal.simulator import BrakeSimulator
+
+    sim = BrakeSimulator(BrakeParams(), x0=(1e-6, 0.0, 0.0, 0.0))
+    if inp is not None:
+        sim.set_inputs(float(inp[0, 0]), float(inp[0, 1]))
+    sim.outputs()
+    last = None
+    t_start = time.perf_counter()
+    for k in range(len(times) - 1):
+        if inp is not None:
+            sim.set_inputs(float(inp[k, 0]), float(inp[k, 1]))
+        sim.step(times[k + 1] - times[k])
+        last = sim.outputs()
+    return time.perf_counter() - t_start, last
+
+
+def compare(md, unzip_dir, times, inp, repeat):
+    fmu_t, dir_t = [], []
+    for _ in range(repeat):
+        tf, lf = run_fmu(md, unzip_dir, times, inp)
+        td, ld = run_direct(times, inp)
+        fmu_t.append(tf)
+        dir_t.append(td)
+    same = all(abs(a - ld[n]) <= 1e-12 * max(abs(ld[n]), 1e-300) for a, n in zip(lf[0], OUT_REAL))
+    return min(fmu_t), min(dir_t), same
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description="DiscBrake.fmu overhead vs direct BrakeSimulator calls")
+    ap.add_argument("--fmu", help="use this DiscBrake.fmu instead of building one")
+    ap.add_argument("--repeat", type=int, default=3)
+    a = ap.parse_args(argv)
+
+    from fmpy import extract, read_model_description
+
+    import discbrake_fmu
+
+    with tempfile.TemporaryDirectory(prefix="bench_fmu_") as td:
+        fmu = a.fmu
+        if fmu is None:
+            import build_fmu
+
+            fmu = str(build_fmu.build_model(build_fmu.discover(["discbrake_fmu"])[0], Path(td)))
+        md = read_model_description(fmu)
+        unzip_dir = extract(fmu, str(Path(td) / "unzipped"))
+        ex = discbrake_fmu.EXPERIMENT
+        n = int(round((ex.stop_time - ex.start_time) / ex.step_size))
+
+        times, inp = _schedule(None, ex.start_time, ex.stop_time, ex.step_size)
+        f0, d0, same0 = compare(md, unzip_dir, times, inp, a.repeat)
+        print(f"[info] constant inputs, Omega = 0: fmu {f0:.4f} s, direct {d0:.4f} s, ratio {f0 / d0:.3f}, "
+              f"overhead {(f0 - d0) / n * 1e6:.1f} us/step, same result: {same0}")
+
+        times, inp = _schedule(discbrake_fmu.reference_inputs(), ex.start_time, ex.stop_time, ex.step_size)
+        f, d, same = compare(md, unzip_dir, times, inp, a.repeat)
+        print(f"reference inputs (p_o ramp, Omega profile), {n} steps of {ex.step_size} s, best of {a.repeat}:")
+        print(f"  FMU path (fmpy FMU2Slave): {f:.4f} s  ({f / n * 1e6:.1f} us/step)")
+        print(f"  direct BrakeSimulator:     {d:.4f} s  ({d / n * 1e6:.1f} us/step)")
+        print(f"  overhead {(f - d) / n * 1e6:.1f} us/step, ratio {f / d:.3f} (target <= 1.10), "
+              f"same final outputs: {same}")
+    print(f"fmu_s={f:.6f} direct_s={d:.6f} ratio={f / d:.4f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
