@@ -46,7 +46,7 @@ SHIM_SOURCE = SRC / "fmi2_status_shim.c"
 INNER_LIBRARY = "libpythonfmu-export.so"
 
 #: slave modules in fmu_src/, built in this order
-MODELS = ["discbrake_fmu"]
+MODELS = ["discbrake_fmu", "vehicle_fmu"]
 
 REQUIREMENTS = """\
 # Python packages the FMU needs in the interpreter that runs it (pythonfmu deploy -f <fmu>)

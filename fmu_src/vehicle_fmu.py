@@ -1,0 +1,139 @@
+"""Vehicle: FMI 2.0 co-simulation slave of the longitudinal vehicle model.
+
+A thin adapter: the physics is :mod:`brakesqueal.vehicle`, the FMI machinery
+(registration, range checks, mode machine, state, modelDescription
+post-processing) is :class:`fmu_vars.TableSlave` driven by :data:`VARIABLES`.
+
+Input ``brake_torque`` (N m, ONE brake, positive opposes the rotation) is held
+over each communication step; the model is integrated exactly for a held
+input (closed-form Riccati solution) and lands exactly on v = 0 at the stop
+(see the module docstring of :mod:`brakesqueal.vehicle` for the holding
+brake and the low-speed stop criterion ``v_stop``).
+"""
+from __future__ import annotations
+
+import numpy as np
+from fmu_vars import UNITS, Experiment, FmuError, TableSlave, UnitDef, Var
+from pythonfmu.enums import Fmi2Status
+
+from brakesqueal.vehicle import VehicleModel, VehicleParams
+
+# units this table needs beyond the shared set (registered here, idempotently)
+UNITS.setdefault("m2", UnitDef({"m": 2}, (), "square metre"))
+UNITS.setdefault("J", UnitDef({"kg": 1, "m": 2, "s": -2}, (("kJ", 1e-3, 0.0),), "joule"))
+
+__all__ = ["Vehicle", "MODEL_NAME", "VARIABLES", "EXPERIMENT", "reference_inputs"]
+
+MODEL_NAME = "Vehicle"
+#: default experiment: the default stop (v0 = 1.5 m/s) with 200 N m per brake ends at about 0.35 s
+EXPERIMENT = Experiment(start_time=0.0, stop_time=1.0, step_size=1e-3)
+
+_D = VehicleParams()
+_PAR = ("mass", "wheel_radius", "n_braked", "c_rr", "cd_a", "rho_air", "grade", "v0", "v_stop", "hold_torque")
+
+
+def _p(name, unit, description, lo, hi, nominal, display_unit=None, type="Real"):
+    start = getattr(_D, name)
+    if type == "Real":
+        return Var(name, "parameter", "fixed", unit, description, float(start), lo, hi, nominal,
+                   display_unit=display_unit)
+    return Var(name, "parameter", "fixed", None, description, int(start), lo, hi, type=type)
+
+
+VARIABLES = (
+    # -- parameters
+    _p("mass", "kg", "vehicle mass m, kg", 1e-3, 1e6, 1000.0),
+    _p("wheel_radius", "m", "rolling radius R_w (Omega = v / R_w), m", 1e-3, 10.0, 0.3, "mm"),
+    _p("n_braked", None, "number of braked wheels, each with one brake like the simulated one", 1, 64, None,
+       type="Integer"),
+    _p("c_rr", "1", "rolling-resistance coefficient C_rr (F_roll = C_rr m g cos(grade), moving only)", 0.0, 1.0,
+       0.01),
+    _p("cd_a", "m2", "drag area C_d A (F_aero = rho_air C_dA v^2 / 2), m^2", 0.0, 100.0, 0.6),
+    _p("rho_air", "kg/m3", "air density, kg/m^3", 0.0, 100.0, 1.2),
+    _p("grade", "rad", "road grade angle, rad (positive uphill)", -1.5707963267948966 + 1e-9,
+       1.5707963267948966 - 1e-9, 0.1, "deg"),
+    _p("v0", "m/s", "initial speed, m/s", 0.0, 200.0, 10.0, "km/h"),
+    _p("v_stop", "m/s", "stop criterion: below this speed the holding brake takes over, m/s", 0.0, 10.0, 0.01),
+    _p("hold_torque", "N.m", "static holding capacity of one brake at rest, N m", 0.0, 1e6, 240.0),
+    # -- input
+    Var("brake_torque", "input", "continuous", "N.m",
+        "sliding torque of ONE brake, N m (positive opposes rotation; held over the step)", 0.0,
+        -1e7, 1e7, 200.0),
+    # -- outputs
+    Var("v", "output", "continuous", "m/s", "vehicle speed (>= 0), m/s", None, 0.0, 1e4, 10.0,
+        display_unit="km/h", depends=(), initial_depends=("v0", "v_stop")),
+    Var("Omega", "output", "continuous", "rad/s", "wheel / disc speed v / R_w, rad/s", None, 0.0, 1e7, 10.0,
+        display_unit="rpm", depends=(), initial_depends=("v0", "v_stop", "wheel_radius")),
+    Var("x", "output", "continuous", "m", "distance travelled, m", None, 0.0, 1e12, 10.0,
+        depends=(), initial_depends=()),
+    Var("decel", "output", "continuous", "m/s2",
+        "deceleration -dv/dt with the current input (0 at rest), m/s^2", None, -1e15, 1e15, 5.0,
+        depends=("brake_torque",), initial_depends=("brake_torque",) + _PAR),
+    Var("stopped", "output", "discrete", None, "true while the holding brake holds the vehicle at rest", None,
+        type="Boolean", depends=(), initial_depends=("v0", "v_stop", "grade", "hold_torque", "mass",
+                                                       "wheel_radius", "n_braked")),
+    Var("brake_work", "output", "continuous", "J",
+        "energy taken by the sliding brakes, n_braked int T_b Omega dt, J", None, -1e15, 1e15, 1e3,
+        depends=(), initial_depends=()),
+    Var("resistance_work", "output", "continuous", "J",
+        "energy taken by rolling resistance and drag, int (F_roll + F_aero) v dt, J", None, 0.0, 1e15, 1e3,
+        depends=(), initial_depends=()),
+)
+
+
+class Vehicle(TableSlave):
+    """Longitudinal vehicle m v' = -n T_b / R_w - F_roll - F_aero - m g sin(grade)."""
+
+    MODEL_NAME = MODEL_NAME
+    VARIABLES = VARIABLES
+    EXPERIMENT = EXPERIMENT
+    DESCRIPTION = ("Longitudinal vehicle for a braking stop (brakesqueal): exact held-input integration, "
+                   "stop event at v_stop, holding brake")
+    VERSION = "0.1.0"
+
+    # -- adapter hooks --------------------------------------------------------------------
+    def _warn(self, message):
+        self.log(f"{self.MODEL_NAME}: {message}", status=Fmi2Status.warning)
+
+    def build_model(self, values, start_time):
+        try:
+            params = VehicleParams(**{k: values[k] for k in _PAR})
+        except ValueError as e:
+            raise FmuError(f"invalid parameters: {e}") from None
+        model = VehicleModel(params, warn=self._warn)
+        model.reset(t0=start_time)
+        model.set_input(values["brake_torque"])
+        return model
+
+    def apply_inputs(self, model, values):
+        model.set_input(values["brake_torque"])
+
+    def step_model(self, model, h):
+        model.step(h)
+
+    def model_outputs(self, model):
+        return model.outputs()
+
+    def model_time(self, model):
+        return model.t
+
+    def get_model_state(self, model):
+        s = model.get_state()
+        s["t_stop"] = None if s["t_stop"] != s["t_stop"] else s["t_stop"]   # NaN -> null (strict JSON)
+        return s
+
+    def set_model_state(self, model, state):
+        s = dict(state)
+        s["t_stop"] = float("nan") if s.get("t_stop") is None else float(s["t_stop"])
+        for k in ("t", "v", "x", "brake_torque", "brake_work", "resistance_work", "grade_work", "hold_work"):
+            s[k] = float(s[k])
+        for k in ("stopped", "hold_exceeded", "_warned"):
+            s[k] = bool(s[k])
+        model.set_state(s)
+
+
+def reference_inputs():
+    """Input of the build's cross-check run: a constant 200 N m per brake (about the Table-1
+    brake at N_o = 2000 N), which stops the default vehicle in about 0.35 s."""
+    return np.array([(0.0, 200.0), (EXPERIMENT.stop_time, 200.0)],
+                    dtype=[("time", np.float64), ("brake_torque", np.float64)])
