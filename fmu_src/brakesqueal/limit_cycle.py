@@ -179,13 +179,15 @@ def steady_state(t, X, rtol=1e-3, n_periods=20, component=0):
     """Detect whether the amplitude envelope of a transient has settled.
 
     The envelope is the half peak-to-peak amplitude of ``X[:, component]``
-    per period (:func:`envelope`).  It has settled when the last
-    ``n_periods`` envelope values spread by less than ``rtol`` relative to
-    their mean.  Because the approach to a limit cycle is exponential with
-    a slow rate (Floquet multiplier close to 1), a small spread does not mean
-    the final value has been reached: ``amplitude_extrapolated`` applies
-    Aitken's delta-squared extrapolation to three equally spaced windows of
-    the envelope tail.
+    per period (:func:`envelope`).  Near a limit cycle it approaches its
+    final value geometrically, at a rate set by the largest non-trivial
+    Floquet multiplier, which is close to 1 for this model (about 0.994 per
+    period): the envelope can look flat over a window while still far from
+    its limit.  Therefore the means s0, s1, s2 of the last three windows of
+    ``n_periods`` envelope values are extrapolated by Aitken's delta-squared
+    formula (exact for a geometric approach), and the record counts as
+    settled only if both the spread of the last window and the distance of
+    s2 from the extrapolated limit are below ``rtol`` (relative).
 
     Parameters
     ----------
@@ -194,7 +196,7 @@ def steady_state(t, X, rtol=1e-3, n_periods=20, component=0):
     X : ndarray (m, 4)
         States.
     rtol : float
-        Relative tolerance on the envelope spread, 1.
+        Relative tolerance, 1.
     n_periods : int
         Window length in periods.
     component : int
@@ -202,17 +204,20 @@ def steady_state(t, X, rtol=1e-3, n_periods=20, component=0):
 
     Returns
     -------
-    dict with ``settled`` (bool), ``t_settle`` (s, first time after which
-    every envelope value lies within ``rtol`` of the final window mean; nan
-    if not settled), ``amplitude`` (final window mean, units of the
-    component), ``spread`` (relative), ``drift_per_period`` (relative change
-    per period over the final window), ``amplitude_extrapolated`` and
-    ``n_envelope`` (number of envelope values).
+    dict with ``settled`` (bool); ``t_settle`` (s: first time after which
+    every envelope value lies within ``rtol`` of the extrapolated limit; nan
+    if not settled); ``amplitude`` (mean of the last window, units of the
+    component); ``amplitude_extrapolated`` (Aitken limit, or the last window
+    mean if the window means are not monotone); ``spread`` (relative spread
+    of the last window); ``distance`` (relative distance of the last window
+    mean to the extrapolated limit); ``drift_per_period`` (relative change
+    per period over the last window) and ``n_envelope`` (envelope values).
     """
     env = envelope(t, np.asarray(X)[:, component])
     a, ta = env["amplitude"], env["t_amp"]
-    out = {"settled": False, "t_settle": float("nan"), "amplitude": float("nan"), "spread": float("nan"),
-           "drift_per_period": float("nan"), "amplitude_extrapolated": float("nan"), "n_envelope": int(a.size)}
+    nan = float("nan")
+    out = {"settled": False, "t_settle": nan, "amplitude": nan, "spread": nan, "distance": nan,
+           "drift_per_period": nan, "amplitude_extrapolated": nan, "n_envelope": int(a.size)}
     if a.size < n_periods:
         return out
     w = a[-n_periods:]
@@ -220,17 +225,16 @@ def steady_state(t, X, rtol=1e-3, n_periods=20, component=0):
     spread = float((w.max() - w.min()) / abs(mean))
     slope = np.polyfit(np.arange(n_periods), w, 1)[0] / mean
     out.update(amplitude=mean, spread=spread, drift_per_period=float(slope))
-    if a.size >= 3 * n_periods:
-        m = a.size // 3
-        s0, s1, s2 = a[-3 * m:-2 * m].mean(), a[-2 * m:-m].mean(), a[-m:].mean()
-        den = s2 - 2 * s1 + s0
-        if den != 0 and (s2 - s1) * (s1 - s0) > 0:
-            out["amplitude_extrapolated"] = float(s2 - (s2 - s1) ** 2 / den)
-        else:
-            out["amplitude_extrapolated"] = float(s2)
-    if spread < rtol:
+    if a.size < 3 * n_periods:
+        return out
+    s0, s1, s2 = (a[len(a) - (3 - k) * n_periods:len(a) - (2 - k) * n_periods].mean() for k in range(3))
+    den = s2 - 2 * s1 + s0
+    lim = float(s2 - (s2 - s1) ** 2 / den) if den != 0 and (s2 - s1) * (s1 - s0) > 0 else float(s2)
+    dist = abs(s2 - lim) / abs(lim)
+    out.update(amplitude_extrapolated=lim, distance=float(dist))
+    if spread < rtol and dist < rtol:
         out["settled"] = True
-        bad = np.nonzero(np.abs(a - mean) > rtol * abs(mean))[0]
+        bad = np.nonzero(np.abs(a - lim) > rtol * abs(lim))[0]
         out["t_settle"] = float(ta[bad[-1] + 1] if bad.size else ta[0])
     return out
 

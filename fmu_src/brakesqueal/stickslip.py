@@ -163,6 +163,9 @@ def cycle_analysis(model, orbit, p_o, Omega, n_t=None, point=POINT_A):
     X, tail = fourier_resample(Xn[:-1], n_t)
     t = np.arange(n_t) * T / n_t
     psi = wave_index(X)
+    # amplitudes and psi range from a fine resampling, independent of n_t
+    Xf, _ = fourier_resample(Xn[:-1], max(2048, n_t))
+    psi_f = wave_index(Xf)
     W = model.W.reshape(model.grid)
     Wtot = 2.0 * W.sum()
     vs = model.v_stick
@@ -195,9 +198,9 @@ def cycle_analysis(model, orbit, p_o, Omega, n_t=None, point=POINT_A):
     tension_map = min_N < 0
     steady = model.fields(np.zeros(4), p_o, Omega)
     return {
-        "a1_amplitude": 0.5 * float(np.ptp(X[:, 0])),
-        "a2_amplitude": 0.5 * float(np.ptp(X[:, 1])),
-        "psi_min": float(psi.min()), "psi_max": float(psi.max()),
+        "a1_amplitude": 0.5 * float(np.ptp(Xf[:, 0])),
+        "a2_amplitude": 0.5 * float(np.ptp(Xf[:, 1])),
+        "psi_min": float(psi_f.min()), "psi_max": float(psi_f.max()),
         "stick_fraction": float(np.sum(stick_map * W) / Wtot),
         "stick_fraction_min": float(stick_t.min()), "stick_fraction_max": float(stick_t.max()),
         "stick_fraction_mean": float(stick_t.mean()),
