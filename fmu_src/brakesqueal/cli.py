@@ -156,11 +156,17 @@ def _cmd_host_env(args):
     return 0
 
 
+def _add_limit_cycle(sub):
+    from .limit_cycle import add_cli_parser  # lazy: keeps `brakesqueal --help` light
+    return add_cli_parser(sub)
+
+
 #: registered subcommands, in help order: (name, add_parser_function)
 SUBCOMMANDS = [
     ("modes", _add_modes),
     ("stability", _add_stability),
     ("host-env", _add_host_env),
+    ("limit-cycle", _add_limit_cycle),
 ]
 
 
