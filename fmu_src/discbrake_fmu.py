@@ -145,8 +145,7 @@ class DiscBrake(TableSlave):
         sim.set_inputs(values["p_o"], values["Omega"])
 
     def step_model(self, sim, h):
-        with np.errstate(all="ignore"):  # overflow is reported as FloatingPointError -> fmi2Discard
-            sim.step(h)
+        sim.step(h)  # a non-finite state raises FloatingPointError -> fmi2Discard
 
     def model_outputs(self, sim):
         return sim.outputs()
@@ -158,6 +157,9 @@ class DiscBrake(TableSlave):
         s = sim.get_state()
         s["x"] = [float(v) for v in s["x"]]
         return s
+
+    def snapshot_model(self, sim):
+        return sim.get_state()
 
     def set_model_state(self, sim, state):
         sim.set_state(state)

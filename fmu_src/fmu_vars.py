@@ -315,6 +315,8 @@ class TableSlave(Fmi2Slave):
         self._vr_of_type = {t: frozenset(i for i, v in enumerate(self._vars) if v.type == t) for t in _TYPES}
         self._outputs = tuple((i, v) for i, v in enumerate(self._vars) if v.is_output)
         self._out_vrs = frozenset(i for i, _ in self._outputs)
+        self._out_spec = tuple((i, v.name, v.type, v.min, v.max) for i, v in self._outputs)
+        self._in_real_vrs = frozenset(i for i, v in enumerate(self._vars) if v.is_input and v.type == "Real")
         self._mode = _MODE_INSTANTIATED
         self._start_time = float(ex.start_time)
         self._model = None
@@ -352,6 +354,10 @@ class TableSlave(Fmi2Slave):
     def get_model_state(self, model):
         """JSON-serialisable complete state of ``model``."""
         raise NotImplementedError
+
+    def snapshot_model(self, model):
+        """Cheap in-memory copy of the state taken before every step (default: get_model_state)."""
+        return self.get_model_state(model)
 
     def set_model_state(self, model, state):
         raise NotImplementedError
@@ -392,20 +398,27 @@ class TableSlave(Fmi2Slave):
         """Outputs of ``model`` as {vr: value}; raise FmuError(discard) if non-finite or out of bounds."""
         out = self.model_outputs(model)
         res = {}
-        for i, v in self._outputs:
-            x = out[v.name]
-            if v.type == "Real":
+        isfinite = math.isfinite
+        for i, name, typ, lo, hi in self._out_spec:
+            x = out[name]
+            if typ == "Real":
                 x = float(x)
-                if not math.isfinite(x):
-                    raise FmuError(f"output {v.name} = {x!r} is not finite", Fmi2Status.discard)
+                ok = isfinite(x) and lo <= x <= hi
             else:
-                x = int(x) if v.type == "Integer" else bool(x)
-            if (v.min is not None and x < v.min) or (v.max is not None and x > v.max):
-                u = f" {v.unit}" if v.unit and v.unit != "1" else ""
-                raise FmuError(f"output {v.name} = {x!r}{u} is outside its declared range "
-                               f"[{v.min!r}, {v.max!r}]{u} (model validity exceeded)", Fmi2Status.discard)
+                x = int(x) if typ == "Integer" else bool(x)
+                ok = (lo is None or x >= lo) and (hi is None or x <= hi)
+            if not ok:
+                self._output_violation(i, x)
             res[i] = x
         return res
+
+    def _output_violation(self, i, x):
+        v = self._vars[i]
+        if v.type == "Real" and not math.isfinite(x):
+            raise FmuError(f"output {v.name} = {x!r} is not finite", Fmi2Status.discard)
+        u = f" {v.unit}" if v.unit and v.unit != "1" else ""
+        raise FmuError(f"output {v.name} = {x!r}{u} is outside its declared range "
+                       f"[{v.min!r}, {v.max!r}]{u} (model validity exceeded)", Fmi2Status.discard)
 
     def _refresh_outputs(self):
         model = self._ensure_model()
@@ -443,6 +456,10 @@ class TableSlave(Fmi2Slave):
             return out
 
     def _set_values(self, vrs, values, kind=None):
+        v = self._v
+        if (kind == "Real" and self._mode != _MODE_TERMINATED and self._in_real_vrs.issuperset(vrs)
+                and all(x == v[vr] for vr, x in zip(vrs, values))):
+            return  # unchanged inputs (the common case of a master setting every input each step)
         errors = []
         inputs_changed = False
         old = list(self._v)
@@ -525,7 +542,7 @@ class TableSlave(Fmi2Slave):
             tc = float(current_time)
             if not abs(tc - t) <= self.TIME_RTOL * max(1.0, abs(t)):
                 raise FmuError(f"currentCommunicationPoint = {tc!r} s does not match the FMU time {t!r} s")
-            before = self.get_model_state(model)
+            before = self.snapshot_model(model)
             try:
                 self.step_model(model, h)
                 outs = self._collect_outputs(model)

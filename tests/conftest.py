@@ -47,6 +47,48 @@ def discbrake_dir(discbrake_fmu, tmp_path_factory):
     return extract(str(discbrake_fmu), str(tmp_path_factory.mktemp("discbrake_unzipped")))
 
 
+# fmpy's logger proxy (fmpy/logging) formats the variadic message and forwards it to ONE global
+# Python logger, the one of the last struct passed to addLoggerProxy.  simulate_fmu() installs its
+# own, local callback, which is freed when it returns; a later FMU message through the proxy would
+# then call freed memory.  The tests therefore keep one session logger alive, re-point the proxy
+# to it around every test, and dispatch messages by componentEnvironment.
+_LOGS = {}
+_NEXT_ENV = [1]
+
+
+def _session_logger(env, instance_name, status, category, message):
+    log = _LOGS.get(env or 0)
+    if log is None:
+        print(f"[{status}] {(message or b'').decode(errors='replace')}")
+    else:
+        log.append((status, (category or b"").decode(), (message or b"").decode()))
+
+
+def _make_session_logger():
+    from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+
+    return fmi2CallbackLoggerTYPE(_session_logger)
+
+
+_SESSION_LOGGER = _make_session_logger()
+
+
+def _repoint_logger_proxy():
+    from fmpy.fmi2 import fmi2CallbackFunctions
+    from fmpy.logging import addLoggerProxy
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = _SESSION_LOGGER
+    addLoggerProxy(byref(cb))
+
+
+@pytest.fixture(autouse=True)
+def _fmpy_logger_proxy():
+    _repoint_logger_proxy()
+    yield
+    _repoint_logger_proxy()
+
+
 class Instance:
     """An FMU2Slave of DiscBrake with recorded log messages and name-based access.
 
@@ -58,7 +100,7 @@ class Instance:
 
     def __init__(self, md, unzip_dir, name="inst", logging_on=False):
         from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+                               fmi2CallbackFunctions)
         from fmpy.fmi1 import calloc, free
         from fmpy.logging import addLoggerProxy
 
@@ -66,14 +108,15 @@ class Instance:
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.var = {v.name: v for v in md.modelVariables}
         self.log = []
-
-        def logger(env, inst, status, category, message):
-            self.log.append((status, (category or b"").decode(), (message or b"").decode()))
+        env = _NEXT_ENV[0]
+        _NEXT_ENV[0] += 1
+        _LOGS[env] = self.log
 
         cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(logger)
+        cb.logger = _SESSION_LOGGER
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        cb.componentEnvironment = env
         addLoggerProxy(byref(cb))
         self._cb = cb  # keep alive
         self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir,
