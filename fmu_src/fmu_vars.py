@@ -546,7 +546,7 @@ class TableSlave(Fmi2Slave):
             try:
                 self.step_model(model, h)
                 outs = self._collect_outputs(model)
-            except FloatingPointError as e:
+            except (FloatingPointError, RuntimeWarning) as e:  # RuntimeWarning: host runs with -W error
                 self.set_model_state(model, before)
                 raise FmuError(f"step from t = {t!r} s with h = {h!r} s failed, state kept: {e}",
                                Fmi2Status.discard) from None
