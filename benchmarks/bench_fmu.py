@@ -8,8 +8,9 @@ Both paths run the same simulation: the default experiment (0.05 s, h = 1e-4 s,
   Real output and ``wave_direction`` at each communication point;
 * direct path: ``BrakeSimulator.set_inputs``, ``step``, ``outputs()``.
 
-Each path runs ``--repeat`` times on fresh instances, interleaved; the minimum
-is reported.  An informational second scenario (constant inputs, Omega = 0,
+Both paths run on fresh instances interleaved step by step (each step timed on
+its own, alternating which path goes first), so machine load affects both alike;
+the best of ``--repeat`` runs is reported.  An informational second scenario (constant inputs, Omega = 0,
 where the physics per step is cheapest) shows the raw per-step overhead.
 
 The last line is machine-readable: ``fmu_s=<s> direct_s=<s> ratio=<fmu/direct>``
@@ -54,59 +55,87 @@ def _schedule(inputs, t0, t1, h):
     return times, inp
 
 
-def run_fmu(md, unzip_dir, times, inp):
-    from fmpy.fmi2 import FMU2Slave
+class FmuPath:
+    """DiscBrake.fmu through fmpy's FMU2Slave: set inputs, doStep, get every output."""
 
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    s = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir, modelIdentifier="DiscBrake", instanceName="bench")
-    s.instantiate()
-    s.setupExperiment(startTime=times[0])
-    s.enterInitializationMode()
-    if inp is not None:
-        s.setReal([vr["p_o"], vr["Omega"]], list(inp[0]))
-    s.exitInitializationMode()
-    vin = [vr["p_o"], vr["Omega"]]
-    vout = [vr[n] for n in OUT_REAL]
-    vwd = [vr["wave_direction"]]
-    last = None
-    t_start = time.perf_counter()
-    for k in range(len(times) - 1):
+    def __init__(self, md, unzip_dir, times, inp):
+        from fmpy.fmi2 import FMU2Slave
+
+        vr = {v.name: v.valueReference for v in md.modelVariables}
+        s = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir, modelIdentifier="DiscBrake", instanceName="bench")
+        s.instantiate()
+        s.setupExperiment(startTime=times[0])
+        s.enterInitializationMode()
         if inp is not None:
-            s.setReal(vin, [float(inp[k, 0]), float(inp[k, 1])])
+            s.setReal([vr["p_o"], vr["Omega"]], [float(inp[0, 0]), float(inp[0, 1])])
+        s.exitInitializationMode()
+        self.s, self.times, self.inp = s, times, inp
+        self.vin = [vr["p_o"], vr["Omega"]]
+        self.vout = [vr[n] for n in OUT_REAL]
+        self.vwd = [vr["wave_direction"]]
+        self.last = None
+
+    def step(self, k):
+        s, inp, times = self.s, self.inp, self.times
+        if inp is not None:
+            s.setReal(self.vin, [float(inp[k, 0]), float(inp[k, 1])])
         s.doStep(times[k], times[k + 1] - times[k])
-        last = (s.getReal(vout), s.getInteger(vwd))
-    elapsed = time.perf_counter() - t_start
-    s.terminate()
-    s.freeInstance()
-    return elapsed, last
+        self.last = (s.getReal(self.vout), s.getInteger(self.vwd))
+
+    def close(self):
+        self.s.terminate()
+        self.s.freeInstance()
 
 
-def run_direct(times, inp):
-    from brakesqueal.params import BrakeParams
-    from brakesqueal.simulator import BrakeSimulator
+class DirectPath:
+    """The same simulation with direct BrakeSimulator calls."""
 
-    sim = BrakeSimulator(BrakeParams(), x0=(1e-6, 0.0, 0.0, 0.0))
-    if inp is not None:
-        sim.set_inputs(float(inp[0, 0]), float(inp[0, 1]))
-    sim.outputs()
-    last = None
-    t_start = time.perf_counter()
-    for k in range(len(times) - 1):
+    def __init__(self, times, inp):
+        from brakesqueal.params import BrakeParams
+        from brakesqueal.simulator import BrakeSimulator
+
+        self.sim = BrakeSimulator(BrakeParams(), x0=(1e-6, 0.0, 0.0, 0.0))
+        if inp is not None:
+            self.sim.set_inputs(float(inp[0, 0]), float(inp[0, 1]))
+        self.sim.outputs()
+        self.times, self.inp, self.last = times, inp, None
+
+    def step(self, k):
+        sim, inp, times = self.sim, self.inp, self.times
         if inp is not None:
             sim.set_inputs(float(inp[k, 0]), float(inp[k, 1]))
         sim.step(times[k + 1] - times[k])
-        last = sim.outputs()
-    return time.perf_counter() - t_start, last
+        self.last = sim.outputs()
+
+    def close(self):
+        pass
 
 
 def compare(md, unzip_dir, times, inp, repeat):
+    """Run both paths interleaved step by step (so machine load hits both alike); best of ``repeat``."""
+    clock = time.perf_counter
     fmu_t, dir_t = [], []
     for _ in range(repeat):
-        tf, lf = run_fmu(md, unzip_dir, times, inp)
-        td, ld = run_direct(times, inp)
+        f, d = FmuPath(md, unzip_dir, times, inp), DirectPath(times, inp)
+        tf = td = 0.0
+        for k in range(len(times) - 1):
+            first, second = (f, d) if k % 2 == 0 else (d, f)
+            t0 = clock()
+            first.step(k)
+            t1 = clock()
+            second.step(k)
+            t2 = clock()
+            if first is f:
+                tf += t1 - t0
+                td += t2 - t1
+            else:
+                td += t1 - t0
+                tf += t2 - t1
+        lf, ld = f.last, d.last
+        f.close()
         fmu_t.append(tf)
         dir_t.append(td)
-    same = all(abs(a - ld[n]) <= 1e-12 * max(abs(ld[n]), 1e-300) for a, n in zip(lf[0], OUT_REAL))
+    same = all(a == ld[n] for a, n in zip(lf[0], OUT_REAL)) and lf[1][0] == ld["wave_direction"]
     return min(fmu_t), min(dir_t), same
 
 
