@@ -140,6 +140,7 @@ def test_output_out_of_declared_range_is_discard_and_state_kept(fmu_instance):
     _finite_outputs(inst)
 
 
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning", "ignore:invalid value:RuntimeWarning")
 def test_non_finite_state_is_discard_and_state_kept(fmu_instance):
     inst = fmu_instance()
     inst.init(max_internal_step=0.1, a1_start=1e-12)
