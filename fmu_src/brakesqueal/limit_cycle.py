@@ -306,7 +306,10 @@ def to_section(model, x, p_o, Omega, dt, max_steps=100000, index=SECTION_INDEX):
             # secant on the sub-step size s in (0, dt)
             s0, f0 = 0.0, y[index]
             s1, f1 = dt, z[index]
+            w = z
             for _ in range(30):
+                if f1 == f0:
+                    break
                 s2 = s1 - f1 * (s1 - s0) / (f1 - f0)
                 w = model.integrate_rk4(y, s2, 1, p_o, Omega)
                 s0, f0, s1, f1 = s1, f1, s2, w[index]
@@ -900,7 +903,7 @@ def _run_cli(args):
     res = limit_cycle(model, Omega=args.omega, n_steps=args.steps_per_period, tol=args.tol, method=args.method)
     out = {"Omega": args.omega, "zeta": p.zeta, "n": p.n, "friction": args.friction,
            "mu_s": p.friction.mu_s, "mu_k": p.friction.mu_k, "beta1": p.friction.beta1,
-           "beta2": p.friction.beta2, "mu": p.friction.mu, "p_o": p.pads.p_o, "method": args.method,
+           "beta2": p.friction.beta2, "mu": p.friction.mu if p.friction.law == 0 else None, "p_o": p.pads.p_o, "method": args.method,
            **res.to_dict()}
     out["wall_time_total"] = time.perf_counter() - t0  # includes model set-up and JIT compilation
     if args.json:
