@@ -28,10 +28,9 @@ __all__ = ["ContactModel", "contact_grid", "HAVE_NUMBA", "SLIP_EPS"]
 SLIP_EPS = 1e-6
 
 try:  # optional JIT
-    import numba as _numba
+    import numba as _numba  # noqa: F401
     HAVE_NUMBA = True
 except Exception:  # pragma: no cover - exercised only without numba
-    _numba = None
     HAVE_NUMBA = False
 
 
@@ -56,120 +55,10 @@ def contact_grid(p: BrakeParams, M_r=16, M_theta=40):
     return r, th, r * dr * dth
 
 
-_SCALARS = ("n", "hh", "k_c", "law", "mu_c", "mu_s", "mu_k", "be1", "be2", "eps", "unilateral")
-
-
-def _make_numba_kernels(law, unilateral):
-    """Compile rhs and RK4 loops specialised for one friction law and contact type.
-
-    The point formulas are those of :func:`contact_kernel.face_terms`, compiled
-    with ``law`` and ``unilateral`` as constants so that LLVM removes the
-    branches and vectorises the loop over grid points.
-    """
-    import types
-    from . import contact_kernel as ck
-    # fast-math without the no-NaN/no-Inf assumptions, so that failures stay visible
-    fm = {"nsz", "arcp", "contract", "afn", "reassoc"}
-    fexp = _numba.njit(cache=False, fastmath=fm, inline="always", error_model="numpy")(ck.fexp)
-    g = dict(ck.face_terms.__globals__)
-    g["fexp"] = fexp
-    face = _numba.njit(cache=False, fastmath=fm, inline="always", error_model="numpy")(
-        types.FunctionType(ck.face_terms.__code__, g, "face_terms"))
-    LAW = int(law)
-    UNI = bool(unilateral)
-
-    @_numba.njit(cache=False, fastmath=fm, error_model="numpy")
-    def rhs(x, out, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k,
-            be1, be2, eps, wn, zeta):
-        a1, a2, v1, v2 = x[0], x[1], x[2], x[3]
-        Q1 = 0.0
-        Q2 = 0.0
-        for i in range(c.shape[0]):
-            ci, si = c[i], s[i]
-            A = ci * a1 + si * a2
-            B = -si * a1 + ci * a2
-            Ad = ci * v1 + si * v2
-            Bd = -si * v1 + ci * v2
-            xa, xb, tq, Vn, mu, Nf = face(1.0, A, B, Ad, Bd, R0[i], R1[i], R2[i], r[i], n, hh, Om, p_o,
-                                          k_c, LAW, mu_c, mu_s, mu_k, be1, be2, eps, UNI)
-            ya, yb, tq, Vn, mu, Nf = face(-1.0, A, B, Ad, Bd, R0[i], R1[i], R2[i], r[i], n, hh, Om, p_o,
-                                          k_c, LAW, mu_c, mu_s, mu_k, be1, be2, eps, UNI)
-            XA = xa + ya
-            XB = xb + yb
-            Q1 += W[i] * (XA * ci - XB * si)
-            Q2 += W[i] * (XA * si + XB * ci)
-        k = wn * wn - n * n * Om * Om
-        out[0] = v1
-        out[1] = v2
-        out[2] = -2.0 * zeta * wn * v1 - 2.0 * n * Om * v2 - k * a1 + Q1
-        out[3] = -2.0 * zeta * wn * v2 + 2.0 * n * Om * v1 - k * a2 + Q2
-
-    @_numba.njit(cache=False, error_model="numpy")
-    def rk4(x, dt, nsub, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k,
-            be1, be2, eps, wn, zeta):
-        y = x.copy()
-        k1 = np.empty(4)
-        k2 = np.empty(4)
-        k3 = np.empty(4)
-        k4 = np.empty(4)
-        tmp = np.empty(4)
-        for _ in range(nsub):
-            rhs(y, k1, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k, be1, be2, eps, wn, zeta)
-            for j in range(4):
-                tmp[j] = y[j] + 0.5 * dt * k1[j]
-            rhs(tmp, k2, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k, be1, be2, eps, wn, zeta)
-            for j in range(4):
-                tmp[j] = y[j] + 0.5 * dt * k2[j]
-            rhs(tmp, k3, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k, be1, be2, eps, wn, zeta)
-            for j in range(4):
-                tmp[j] = y[j] + dt * k3[j]
-            rhs(tmp, k4, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k, be1, be2, eps, wn, zeta)
-            for j in range(4):
-                y[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-            if not (math.isfinite(y[0]) and math.isfinite(y[1]) and math.isfinite(y[2]) and math.isfinite(y[3])):
-                break
-        return y
-
-    @_numba.njit(cache=False, error_model="numpy")
-    def lawson(x, dt, nsub, L, Ph, Pf, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k,
-               be1, be2, eps, wn, zeta):
-        y = x.copy()
-        k1 = np.empty(4)
-        k2 = np.empty(4)
-        k3 = np.empty(4)
-        k4 = np.empty(4)
-        tmp = np.empty(4)
-        t2 = np.empty(4)
-        for _ in range(nsub):
-            # k1 = g(y), g(z) = f(z) - L z
-            rhs(y, k1, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k, be1, be2, eps, wn, zeta)
-            k1 -= L @ y
-            tmp[:] = Ph @ (y + 0.5 * dt * k1)
-            rhs(tmp, k2, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k, be1, be2, eps, wn, zeta)
-            k2 -= L @ tmp
-            tmp[:] = Ph @ y + 0.5 * dt * k2
-            rhs(tmp, k3, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k, be1, be2, eps, wn, zeta)
-            k3 -= L @ tmp
-            t2[:] = Ph @ k3
-            tmp[:] = Pf @ y + dt * t2
-            rhs(tmp, k4, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, mu_c, mu_s, mu_k, be1, be2, eps, wn, zeta)
-            k4 -= L @ tmp
-            y[:] = Pf @ y + dt / 6.0 * (Pf @ k1 + 2.0 * (Ph @ (k2 + k3)) + k4)
-            if not (math.isfinite(y[0]) and math.isfinite(y[1]) and math.isfinite(y[2]) and math.isfinite(y[3])):
-                break
-        return y
-
-    return rhs, rk4, lawson
-
-
-_NB = {}
-
-
-def _numba_kernels(law, unilateral):
-    key = (int(law), bool(unilateral))
-    if key not in _NB:
-        _NB[key] = _make_numba_kernels(*key)
-    return _NB[key]
+def _numba_kernels():
+    """(rhs, rk4, lawson) compiled loops of :mod:`brakesqueal.contact_numba`."""
+    from . import contact_numba as cn
+    return cn.rhs, cn.rk4, cn.lawson
 
 
 class ContactModel:
@@ -219,7 +108,9 @@ class ContactModel:
         if fr.law == FRICTION_CONSTANT:
             self.v_stick = 0.0
         else:
-            self.v_stick = friction_curve_extremum(fr, v_max=max(50.0, 10.0 / max(fr.beta2, 1e-3)))["v_peak"]
+            ext = friction_curve_extremum(fr, v_max=max(50.0, 10.0 / max(fr.beta2, 1e-3)))
+            # a curve without a negative-slope branch is on its creep branch everywhere
+            self.v_stick = ext["v_peak"] if ext["has_negative_slope"] else math.inf
         self._lawson_cache = {}
 
     # -- numpy reference --------------------------------------------------------------
@@ -255,8 +146,8 @@ class ContactModel:
     def _nb_args(self, p_o, Omega):
         k = self.kw
         return (self.c, self.s, self.R0, self.R1, self.R2, self.r, self.W, k["n"], k["hh"], float(Omega),
-                float(p_o), k["k_c"], k["mu_c"], k["mu_s"], k["mu_k"], k["be1"], k["be2"], k["eps"],
-                self.wn, self.zeta)
+                float(p_o), k["k_c"], k["law"], k["mu_c"], k["mu_s"], k["mu_k"], k["be1"], k["be2"], k["eps"],
+                k["unilateral"], self.wn, self.zeta)
 
     def rhs(self, x, p_o, Omega, out=None):
         """Right-hand side with the selected backend; ``x`` and ``out`` are float arrays (4,)."""
@@ -268,14 +159,14 @@ class ContactModel:
             return res
         if out is None:
             out = np.empty(4)
-        _numba_kernels(self.kw["law"], self.kw["unilateral"])[0](np.asarray(x, dtype=float), out, *self._nb_args(p_o, Omega))
+        _numba_kernels()[0](np.asarray(x, dtype=float), out, *self._nb_args(p_o, Omega))
         return out
 
     def integrate_rk4(self, x, dt, nsub, p_o, Omega):
         """``nsub`` classical RK4 steps of size ``dt`` (s) with inputs held; returns the new state."""
         x = np.asarray(x, dtype=float)
         if self.backend == "numba":
-            return _numba_kernels(self.kw["law"], self.kw["unilateral"])[1](x, float(dt), int(nsub), *self._nb_args(p_o, Omega))
+            return _numba_kernels()[1](x, float(dt), int(nsub), *self._nb_args(p_o, Omega))
         y = x.copy()
         f = lambda z: self.rhs_numpy(z, p_o, Omega)  # noqa: E731
         for _ in range(int(nsub)):
@@ -310,13 +201,14 @@ class ContactModel:
         The linearised motion x' = L x (Eq. 36 at the current p_o, Omega) is
         integrated exactly by matrix exponentials and classical RK4 is applied
         to the remainder f(x) - L x.  Because the stiff, fast linear part is
-        exact, 20 steps per squeal period give the limit-cycle amplitude to
-        about 1e-4 (RK4 needs about 40; see benchmarks/bench_rhs.py).
+        exact, 20 steps per squeal period keep the limit-cycle amplitude
+        within 1e-3 of the step-converged value, where classical RK4 needs
+        about 40 (benchmarks/bench_rhs.py measures both).
         """
         x = np.asarray(x, dtype=float)
         L, Ph, Pf = self.lawson_operators(dt, p_o, Omega)
         if self.backend == "numba":
-            return _numba_kernels(self.kw["law"], self.kw["unilateral"])[2](
+            return _numba_kernels()[2](
                 x, float(dt), int(nsub), L, Ph, Pf, *self._nb_args(p_o, Omega))
         y = x.copy()
 

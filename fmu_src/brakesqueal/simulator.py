@@ -14,8 +14,9 @@ state untouched.  ``get_state``/``set_state`` cover every piece of state.
 """
 from __future__ import annotations
 
+import json
 import math
-import pickle
+from functools import lru_cache
 
 import numpy as np
 
@@ -32,6 +33,14 @@ PROBE_R_DEFAULT = None  # None -> pads.r_o
 PROBE_THETA_DEFAULT = 0.0
 
 
+@lru_cache(maxsize=32)
+def _gauss(n_quad):
+    x, w = np.polynomial.legendre.leggauss(n_quad)
+    x.setflags(write=False)
+    w.setflags(write=False)
+    return x, w
+
+
 def steady_torque(p: BrakeParams, p_o, Omega, n_quad=64):
     """Steady-sliding brake torque of both faces, 2 int int mu(r Omega) p_o r^2 dr dtheta, N m.
 
@@ -40,11 +49,10 @@ def steady_torque(p: BrakeParams, p_o, Omega, n_quad=64):
     if Omega <= 0.0:
         return 0.0
     pad = p.pads
-    x, w = np.polynomial.legendre.leggauss(n_quad)
+    x, w = _gauss(n_quad)
     r = 0.5 * (pad.r_o - pad.r_i) * (x + 1) + pad.r_i
-    w = 0.5 * (pad.r_o - pad.r_i) * w
     mu = friction_coefficient(p.friction, r * Omega)
-    return float(2.0 * pad.theta_c * p_o * np.sum(w * mu * r**2))
+    return float(pad.theta_c * p_o * (pad.r_o - pad.r_i) * np.dot(w, mu * r**2))
 
 
 class BrakeSimulator:
@@ -129,13 +137,21 @@ class BrakeSimulator:
         self._out = None
 
     def serialize_state(self):
-        """State as bytes (for fmi2SerializeFMUstate)."""
+        """State as JSON bytes (floats round-trip exactly through repr)."""
         s = self.get_state()
         s["x"] = s["x"].tolist()
-        return pickle.dumps(s, protocol=4)
+        return json.dumps(s).encode()
 
     def deserialize_state(self, data):
-        self.set_state(pickle.loads(bytes(data)))
+        """Restore a state from :meth:`serialize_state` bytes (ValueError if malformed)."""
+        try:
+            s = json.loads(bytes(data).decode())
+            x = np.array(s["x"], dtype=float)
+        except (ValueError, KeyError, TypeError, UnicodeDecodeError) as e:
+            raise ValueError(f"serialized state is malformed: {e}") from None
+        if x.shape != (4,):
+            raise ValueError("serialized state is malformed: x must have 4 entries")
+        self.set_state(s)
 
     # -- inputs -------------------------------------------------------------------
     def set_inputs(self, p_o, Omega):
