@@ -161,12 +161,18 @@ def _add_limit_cycle(sub):
     return add_cli_parser(sub)
 
 
+def _add_stop(sub):
+    from .cosim import add_stop_parser  # lazy: the co-simulation master (fmpy imported when run)
+    return add_stop_parser(sub)
+
+
 #: registered subcommands, in help order: (name, add_parser_function)
 SUBCOMMANDS = [
     ("modes", _add_modes),
     ("stability", _add_stability),
     ("host-env", _add_host_env),
     ("limit-cycle", _add_limit_cycle),
+    ("stop", _add_stop),
 ]
 
 
