@@ -141,9 +141,17 @@ def find_fmus(fmu_dir=None, build=True, log=None):
         mod = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(mod)
         say(f"building FMUs into {dest} ...")
-        dest.mkdir(parents=True, exist_ok=True)
         t0 = _time.time()
-        built = mod.build(dest)
+        # build next to the destination and move the files in: a concurrent run never sees half an FMU
+        tmp = dest.parent / f".{dest.name}.build-{os.getpid()}"
+        shutil.rmtree(tmp, ignore_errors=True)
+        try:
+            built = mod.build(tmp)
+            dest.mkdir(parents=True, exist_ok=True)
+            for f in tmp.iterdir():
+                os.replace(f, dest / f.name)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
         say(f"built {', '.join(sorted(Path(p).name for p in built.values()))} in {_time.time() - t0:.1f} s")
 
     explicit = fmu_dir or os.environ.get("BRAKESQUEAL_FMU_DIR")
@@ -175,12 +183,57 @@ def find_fmus(fmu_dir=None, build=True, log=None):
 # =============================================================================
 # fmpy instances
 # =============================================================================
+#: FMU file (path, mtime, size) -> extraction directory, reused for the whole process
+_EXTRACTED = {}
+#: extra handles on the FMU binaries: they stay loaded for the process lifetime
+_PINNED = []
+
+
+def _cleanup_extracted():
+    for d in _EXTRACTED.values():
+        shutil.rmtree(d, ignore_errors=True)
+    _EXTRACTED.clear()
+
+
+def _unzipped(path, model_identifier):
+    """Extract an FMU once per process and keep its binary loaded.
+
+    fmpy unloads an FMU's library in ``freeInstance``; every extraction to a new
+    directory loads a fresh copy of the shim and of pythonfmu's library (which is
+    never unloaded).  Reusing one extraction and pinning the binary keeps one copy
+    per FMU file however many runs a process makes (faster, and it avoids the
+    load/unload churn of dozens of library copies in one process).
+    """
+    import atexit
+    import ctypes
+    import tempfile
+
+    from fmpy import extract
+
+    p = Path(path).resolve()
+    st = p.stat()
+    key = (str(p), st.st_mtime_ns, st.st_size)
+    d = _EXTRACTED.get(key)
+    if d is None or not Path(d).is_dir():
+        if not _EXTRACTED:
+            atexit.register(_cleanup_extracted)
+        d = extract(str(p), tempfile.mkdtemp(prefix=f"brakesqueal_{model_identifier}_"))
+        _EXTRACTED[key] = d
+        lib = Path(d) / "binaries" / "linux64" / f"{model_identifier}.so"
+        if lib.is_file():
+            try:
+                _PINNED.append(ctypes.CDLL(str(lib)))
+            except OSError:  # pragma: no cover - fmpy will report the problem
+                pass
+    return d
+
+
 class _Instance:
     """One FMU2Slave with name-based access, a message log and clean-up."""
 
     def __init__(self, path, name, messages):
         from ctypes import byref
-        from fmpy import extract, read_model_description
+        from fmpy import read_model_description
         from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                                fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
         from fmpy import calloc, free
@@ -210,7 +263,7 @@ class _Instance:
         except Exception:  # noqa: BLE001 - messages are then unformatted
             pass
         self._callbacks, self._logger = cb, logger        # keep alive
-        self.unzipdir = extract(str(path))
+        self.unzipdir = _unzipped(path, self.md.coSimulation.modelIdentifier)
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
         self.fmu.instantiate(callbacks=cb)
@@ -277,7 +330,6 @@ class _Instance:
             self.fmu.freeInstance()
         except Exception:  # noqa: BLE001
             pass
-        shutil.rmtree(self.unzipdir, ignore_errors=True)
 
 
 def _convert(typ, value):
@@ -413,6 +465,7 @@ class StopResult:
             "sim_s_per_wall_s": float(self.time[-1] - self.time[0]) / self.wall_s if self.wall_s > 0 else None,
             "n_steps": len(self.time) - 1,
             "step_s": self.step,
+            "sample_rate_hz": 1.0 / self.step,
             "ordering": self.ordering,
             "model": "nonlinear" if self.brake.get("nonlinear") else "linear",
             "vehicle": {"mass_kg": vp.mass, "wheel_radius_m": vp.wheel_radius, "n_braked": vp.n_braked,
