@@ -179,16 +179,30 @@ class ContactModel:
                 break
         return y
 
+    @staticmethod
+    def _quantize(v):
+        """Round v > 0 to a log grid of 64 points per octave (1.1 %); 0 stays 0."""
+        return 0.0 if v <= 0.0 else 2.0 ** (round(math.log2(v) * 64.0) / 64.0)
+
     def lawson_operators(self, dt, p_o, Omega):
-        """(L, exp(L dt/2), exp(L dt)) with L the linearisation of Eq. 36 at (p_o, Omega)."""
-        key = (float(dt), float(p_o), float(Omega))
+        """(L, exp(L dt/2), exp(L dt)) with L the linearisation of Eq. 36 near (p_o, Omega).
+
+        L only splits f(x) = L x + (f(x) - L x); any L gives a consistent
+        scheme.  It is evaluated at p_o and Omega rounded to 1.1 % (a
+        deterministic function of the inputs, so rollback stays exact) so that
+        a slowly varying input, as in a braking stop, reuses the operators
+        instead of recomputing Appendix B and two matrix exponentials at every
+        communication step.
+        """
+        pq, oq = self._quantize(float(p_o)), self._quantize(float(Omega))
+        key = (float(dt), pq, oq)
         ops = self._lawson_cache.get(key)
         if ops is None:
             from .expm_small import expm_scaled
             from .linear import linear_coefficients, state_matrix
             if len(self._lawson_cache) > 64:
                 self._lawson_cache.clear()
-            L = state_matrix(linear_coefficients(self.params.updated(p_o=p_o), Omega))
+            L = state_matrix(linear_coefficients(self.params.updated(p_o=pq), oq))
             sc = (1.0, 1.0, self.wn, self.wn)
             ops = (np.ascontiguousarray(L), np.ascontiguousarray(expm_scaled(0.5 * dt * L, sc)),
                    np.ascontiguousarray(expm_scaled(dt * L, sc)))
@@ -234,12 +248,18 @@ class ContactModel:
 
     # -- stress-field outputs -------------------------------------------------------------------
     def stress_outputs(self, x, p_o, Omega):
-        """Brake torque (N m, both faces) and stick fraction (area fraction, both faces)."""
+        """Brake torque (N m, both faces), stick fraction and tension fraction (area fractions, both faces).
+
+        Stick: slip speed below the friction curve's creep-peak speed ``v_stick``
+        (0 for constant mu); tension: N < 0 (bilateral contact only).
+        """
+        if self.backend == "numba":
+            from . import contact_numba as cn
+            a = self._nb_args(p_o, Omega)[:-2]
+            T, stick, tens = cn.stress(np.asarray(x, dtype=float), *a, float(self.v_stick))
+            return {"brake_torque": float(T), "stick_fraction": float(stick), "tension_fraction": float(tens)}
         q1, q2, tq, Vn, mu, N = self.point_terms(x, p_o, Omega)
-        if self.v_stick > 0:
-            stick = float(np.sum((Vn < self.v_stick) * self.W) / (2 * self.W.sum()))
-        else:
-            stick = 0.0
+        stick = float(np.sum((Vn < self.v_stick) * self.W) / (2 * self.W.sum()))
         return {"brake_torque": float(tq.sum()), "stick_fraction": stick,
                 "tension_fraction": float(np.sum((N < 0) * self.W) / (2 * self.W.sum()))}
 

@@ -25,7 +25,7 @@ import numpy as np
 
 from . import contact_kernel as _ck
 
-__all__ = ["rhs", "rk4", "lawson"]
+__all__ = ["rhs", "rk4", "lawson", "stress"]
 
 _FM = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
@@ -144,3 +144,28 @@ def lawson(x, dt, nsub, L, Ph, Pf, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, 
             break
     return y
 
+
+
+@numba.njit(cache=True, fastmath=_FM, error_model="numpy")
+def stress(x, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, law, mu_c, mu_s, mu_k,
+           be1, be2, eps, uni, v_stick):
+    """Brake torque (N m), stick and tension area fractions of both faces at state x."""
+    a1, a2, v1, v2 = x[0], x[1], x[2], x[3]
+    T = 0.0
+    stick = 0.0
+    tens = 0.0
+    wsum = 0.0
+    for i in range(c.shape[0]):
+        ci, si = c[i], s[i]
+        A = ci * a1 + si * a2
+        B = -si * a1 + ci * a2
+        Ad = ci * v1 + si * v2
+        Bd = -si * v1 + ci * v2
+        for sg in (1.0, -1.0):
+            xa, xb, tq, Vn, mu, Nf = face(sg, A, B, Ad, Bd, R0[i], R1[i], R2[i], r[i], n, hh, Om, p_o,
+                                          k_c, law, mu_c, mu_s, mu_k, be1, be2, eps, uni)
+            T += W[i] * tq
+            stick += W[i] * (Vn < v_stick)
+            tens += W[i] * (Nf < 0.0)
+        wsum += 2.0 * W[i]
+    return T, stick / wsum, tens / wsum
