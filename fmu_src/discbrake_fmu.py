@@ -78,7 +78,7 @@ VARIABLES = (
     _out("stick_fraction", "1", "fraction of the contact area sticking (nonlinear model; 0 for the linear one)",
          0.0, 1.0, 1.0, depends=("p_o", "Omega"), initial_depends=_ALL_KNOWN),
     # -- model selection
-    Var("nonlinear", "parameter", "fixed", None, "true: nonlinear distributed-contact model (Eqs 1-28, RK4); "
+    Var("nonlinear", "parameter", "fixed", None, "true: nonlinear distributed-contact model (Eqs 1-28, Lawson RK4); "
         "false: linear model Eq. (36), exact discretisation", False, type="Boolean"),
     _ipar("friction_law", "0: constant mu; 1: friction curve Eq. (19)", int(_F["friction_law"]), 0, 1),
     _par("mu", "1", "constant friction coefficient (friction_law = 0)", _F["mu"], 0.0, 2.0),

@@ -137,9 +137,18 @@ def find_fmus(fmu_dir=None, build=True, log=None):
                              "(installed package): build them with 'python build_fmu.py --dest DIR' in a "
                              "checkout and pass --fmu-dir DIR")
         import importlib.util
-        spec = importlib.util.spec_from_file_location("_brakesqueal_build_fmu", root / "build_fmu.py")
-        mod = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(mod)
+        import sys
+        name = "_brakesqueal_build_fmu"
+        mod = sys.modules.get(name)
+        if mod is None:
+            spec = importlib.util.spec_from_file_location(name, root / "build_fmu.py")
+            mod = importlib.util.module_from_spec(spec)
+            sys.modules[name] = mod  # dataclasses look their module up in sys.modules
+            try:
+                spec.loader.exec_module(mod)
+            except BaseException:
+                sys.modules.pop(name, None)
+                raise
         say(f"building FMUs into {dest} ...")
         t0 = _time.time()
         # build next to the destination and move the files in: a concurrent run never sees half an FMU
