@@ -10,7 +10,9 @@ Omega = 5 rad/s, zeta = 0, text-consistent curve):
   integrating-factor Lawson RK4) at several steps, each with its limit-cycle
   amplitude error against a step-converged run (RK4, dt = T/320) measured in
   this run; the figure reported is the fastest run within 0.1 %;
-* wall time of the periodic-orbit solver (if brakesqueal.limit_cycle exists).
+* wall time of the periodic-orbit solver (Newton shooting, Lawson RK4 with 40
+  steps per period, compiled kernels warm) and its amplitude error against a
+  160-step orbit.
 
 The last line is machine-readable:
 ``rhs_us=<us per 16x40 call> sim_per_wall=<sim s per wall s> limit_cycle_s=<wall s>``.
@@ -120,14 +122,17 @@ def main():
                   f"limit-cycle amplitude {A:.7e} (rel. error {err:.1e}{', within 0.1 %' if ok else ''})")
             if ok:
                 sim_per_wall = max(sim_per_wall, spw)
-    lc_s = float("nan")
-    try:
-        from brakesqueal import limit_cycle as lc  # noqa: F401
-        if hasattr(lc, "benchmark"):
-            lc_s = lc.benchmark()
-            print(f"periodic-orbit solver: {lc_s:.2f} s")
-    except ImportError:
-        pass
+    # periodic-orbit solver (warm: compiled kernels), amplitude checked against a finer orbit
+    from brakesqueal.limit_cycle import limit_cycle
+    ref = limit_cycle(m, p_o, Om, n_steps=160, method="lawson", analyse=False)
+    limit_cycle(m, p_o, Om, n_steps=40, method="lawson", analyse=False)  # warm-up
+    t0 = time.perf_counter()
+    res = limit_cycle(m, p_o, Om, n_steps=40, method="lawson", analyse=False)
+    lc_s = time.perf_counter() - t0
+    err = abs(res.a1_amplitude - ref.a1_amplitude) / ref.a1_amplitude
+    print(f"periodic-orbit solver (Newton shooting, Lawson T/40): {lc_s:.2f} s, converged {res.converged}, "
+          f"a1 amplitude {res.a1_amplitude:.7e} (rel. diff to T/160 orbit {err:.1e}), "
+          f"max |Floquet| {res.floquet_max_abs:.5f}")
     print(f"rhs_us={t_fast * 1e6:.2f} sim_per_wall={sim_per_wall:.4f} limit_cycle_s={lc_s:.2f}")
 
 

@@ -125,11 +125,30 @@ def test_stick_and_tension_analysis(model, cycle):
         model.stress_outputs(np.zeros(4), model.params.pads.p_o, OMEGA)["brake_torque"])
 
 
-def test_slip_velocity_components_match_kernel(model, cycle):
-    x = np.array(cycle.x0) * np.array([1, 1, 0.7, 1.2])
+def test_slip_velocity_matches_first_order_kinematics(model):
+    """At small amplitude the slip velocity reduces to the first-order kinematics
+    behind Appendix B (v_,t = -(h/2r) d2w/dtdtheta): V_r = -eta (w_rt + Om w_rth),
+    V_th = r Om - eta (w_tht + Om w_thth)/r, V_z = Om w_th (eta = +-h/2)."""
+    n, hh = model.params.n, 0.5 * model.params.disc.h
+    r, th = model.r2d, model.theta2d
+    R0 = model.R0.reshape(r.shape)
+    R1 = model.R1.reshape(r.shape)
+    x = np.array([2e-9, -1e-9, 3e-5, 4e-5])
+    a1, a2, v1, v2 = x
+    c, s = np.cos(n * th), np.sin(n * th)
+    A, B, Ad, Bd = c * a1 + s * a2, -s * a1 + c * a2, c * v1 + s * v2, -s * v1 + c * v2
     Vr, Vt, Vz = SS.slip_velocity(model, x, OMEGA)
     V = model.fields(x, model.params.pads.p_o, OMEGA)["slip_speed"]
     np.testing.assert_allclose(np.sqrt(Vr**2 + Vt**2 + Vz**2), V, rtol=1e-12, atol=1e-15)
+    for k, sg in enumerate((1.0, -1.0)):
+        eta = sg * hh
+        vr = -eta * (R1 * Ad + OMEGA * n * R1 * B)
+        vt = r * OMEGA - eta * (n * R0 * Bd - OMEGA * n * n * R0 * A) / r
+        vz = OMEGA * n * R0 * B
+        scale = np.abs(vr).max()
+        assert np.abs(Vr[k] - vr).max() < 1e-6 * scale
+        assert np.abs(Vt[k] - vt).max() < 1e-6 * scale
+        assert np.abs(Vz[k] - vz).max() < 1e-6 * max(np.abs(vz).max(), scale)
 
 
 def test_fourier_resample_exact_for_trig_polynomial():

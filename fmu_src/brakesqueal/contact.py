@@ -115,7 +115,7 @@ class ContactModel:
 
     # -- numpy reference --------------------------------------------------------------
     def point_terms(self, x, p_o, Omega):
-        """Per-point, per-face arrays (2, M_r*M_theta) of q1, q2, torque, |V|, mu, N."""
+        """Per-point, per-face arrays (2, M_r*M_theta): q1, q2, torque, |V|, mu, N, V_r, V_theta, V_z."""
         a1, a2, v1, v2 = (float(v) for v in x)
         c, s = self.c, self.s
         A, B = c * a1 + s * a2, -s * a1 + c * a2
@@ -123,12 +123,12 @@ class ContactModel:
         k = self.kw
         res = []
         for sg in (1.0, -1.0):
-            XA, XB, tq, Vn, mu, N = face_terms(
+            XA, XB, tq, *rest = face_terms(
                 sg, A, B, Ad, Bd, self.R0, self.R1, self.R2, self.r, k["n"], k["hh"], float(Omega),
                 float(p_o), k["k_c"], k["law"], k["mu_c"], k["mu_s"], k["mu_k"], k["be1"], k["be2"], k["eps"],
                 k["unilateral"])
-            res.append((self.W * (XA * c - XB * s), self.W * (XA * s + XB * c), self.W * tq, Vn, mu, N))
-        return [np.stack([res[0][j], res[1][j]]) for j in range(6)]
+            res.append((self.W * (XA * c - XB * s), self.W * (XA * s + XB * c), self.W * tq, *rest))
+        return [np.stack([res[0][j], res[1][j]]) for j in range(9)]
 
     def _linear_part(self, x, Q1, Q2, Omega):
         a1, a2, v1, v2 = x
@@ -258,16 +258,21 @@ class ContactModel:
             a = self._nb_args(p_o, Omega)[:-2]
             T, stick, tens = cn.stress(np.asarray(x, dtype=float), *a, float(self.v_stick))
             return {"brake_torque": float(T), "stick_fraction": float(stick), "tension_fraction": float(tens)}
-        q1, q2, tq, Vn, mu, N = self.point_terms(x, p_o, Omega)
+        q1, q2, tq, Vn, mu, N = self.point_terms(x, p_o, Omega)[:6]
         stick = float(np.sum((Vn < self.v_stick) * self.W) / (2 * self.W.sum()))
         return {"brake_torque": float(tq.sum()), "stick_fraction": stick,
                 "tension_fraction": float(np.sum((N < 0) * self.W) / (2 * self.W.sum()))}
 
     def fields(self, x, p_o, Omega):
-        """Full per-point fields on the (2, M_r, M_theta) grid (face 0 = top) for analysis."""
-        q1, q2, tq, Vn, mu, N = self.point_terms(x, p_o, Omega)
+        """Full per-point fields on the (2, M_r, M_theta) grid (face 0 = top) for analysis.
+
+        Keys: slip_speed, slip_r, slip_theta, slip_z (m/s), mu (1), N (Pa),
+        torque_density (N m per grid cell), r (m), theta (rad).
+        """
+        q1, q2, tq, Vn, mu, N, Vr, Vt, Vz = self.point_terms(x, p_o, Omega)
         shp = (2,) + self.grid
-        return {"slip_speed": Vn.reshape(shp), "mu": mu.reshape(shp), "N": N.reshape(shp),
+        return {"slip_speed": Vn.reshape(shp), "slip_r": Vr.reshape(shp), "slip_theta": Vt.reshape(shp),
+                "slip_z": Vz.reshape(shp), "mu": mu.reshape(shp), "N": N.reshape(shp),
                 "torque_density": tq.reshape(shp), "r": self.r2d, "theta": self.theta2d}
 
     def jacobian(self, x, p_o, Omega, step=1e-9):

@@ -60,6 +60,7 @@ def face_terms(sg, A, B, Ad, Bd, R0, R1, R2, r, n, hh, Om, p_o, k_c,
     Vn : slip speed |V_slip|, m/s
     mu : friction coefficient, 1
     Nf : normal stress N of Eq. (18) (negative = tension), Pa
+    Vr, Vt, Vz : slip-velocity components (radial, circumferential, normal), m/s
     """
     eta = sg * hh
     n2 = n * n
@@ -132,4 +133,4 @@ def face_terms(sg, A, B, Ad, Bd, R0, R1, R2, r, n, hh, Om, p_o, k_c,
     XA = eta * (fr * GA + ft * TA) - chi * (k_c * uz * ZA + sg * p_o * R0)
     XB = eta * (fr * GB + ft * TB) - chi * k_c * uz * ZB
     tq = -r * ft
-    return XA, XB, tq, Vn, mu, Nf
+    return XA, XB, tq, Vn, mu, Nf, Vr, Vt, Vz

@@ -75,9 +75,9 @@ def rhs(x, out, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, law, mu_c, mu_s, mu
         B = -si * a1 + ci * a2
         Ad = ci * v1 + si * v2
         Bd = -si * v1 + ci * v2
-        xa, xb, tq, Vn, mu, Nf = face(1.0, A, B, Ad, Bd, R0[i], R1[i], R2[i], r[i], n, hh, Om, p_o,
+        xa, xb, tq, Vn, mu, Nf, Vr, Vt, Vz = face(1.0, A, B, Ad, Bd, R0[i], R1[i], R2[i], r[i], n, hh, Om, p_o,
                                       k_c, law, mu_c, mu_s, mu_k, be1, be2, eps, uni)
-        ya, yb, tq, Vn, mu, Nf = face(-1.0, A, B, Ad, Bd, R0[i], R1[i], R2[i], r[i], n, hh, Om, p_o,
+        ya, yb, tq, Vn, mu, Nf, Vr, Vt, Vz = face(-1.0, A, B, Ad, Bd, R0[i], R1[i], R2[i], r[i], n, hh, Om, p_o,
                                       k_c, law, mu_c, mu_s, mu_k, be1, be2, eps, uni)
         XA = xa + ya
         XB = xb + yb
@@ -162,7 +162,7 @@ def stress(x, c, s, R0, R1, R2, r, W, n, hh, Om, p_o, k_c, law, mu_c, mu_s, mu_k
         Ad = ci * v1 + si * v2
         Bd = -si * v1 + ci * v2
         for sg in (1.0, -1.0):
-            xa, xb, tq, Vn, mu, Nf = face(sg, A, B, Ad, Bd, R0[i], R1[i], R2[i], r[i], n, hh, Om, p_o,
+            xa, xb, tq, Vn, mu, Nf, Vr, Vt, Vz = face(sg, A, B, Ad, Bd, R0[i], R1[i], R2[i], r[i], n, hh, Om, p_o,
                                           k_c, law, mu_c, mu_s, mu_k, be1, be2, eps, uni)
             T += W[i] * tq
             stick += W[i] * (Vn < v_stick)

@@ -58,57 +58,14 @@ def fourier_resample(X, n_out):
 def slip_velocity(model, x, Omega):
     """Components of V_slip = V_a' - V_b' (Eqs 6, 10, 16, 17) on the contact grid, m/s.
 
-    Re-evaluates the slip-velocity lines of
-    :func:`brakesqueal.contact_kernel.face_terms` (which returns only the
-    magnitude); the test suite checks that the magnitude agrees with
-    ``model.fields(...)["slip_speed"]``.
-
     Returns
     -------
     Vr, Vt, Vz : ndarray (2, M_r, M_theta)
-        Radial, circumferential and normal components (face 0 = top).
+        Radial, circumferential and normal components (face 0 = top), from
+        :meth:`ContactModel.fields` (the kernel's own slip velocity).
     """
-    a1, a2, v1, v2 = (float(v) for v in x)
-    n = float(model.params.n)
-    hh = 0.5 * model.params.disc.h
-    c, s, R0, R1, R2, r = model.c, model.s, model.R0, model.R1, model.R2, model.r
-    A, B = c * a1 + s * a2, -s * a1 + c * a2
-    Ad, Bd = c * v1 + s * v2, -s * v1 + c * v2
-    n2 = n * n
-    Om = float(Omega)
-    wr = R1 * A
-    wrr = R2 * A
-    wt = n * R0 * B
-    wrt = n * R1 * B
-    wtt = -n2 * R0 * A
-    wrrt = n * R2 * B
-    wrtt = -n2 * R1 * A
-    wttt = -n2 * n * R0 * B
-    vdr = R1 * Ad
-    vdrr = R2 * Ad
-    vdt = n * R0 * Bd
-    vdrt = n * R1 * Bd
-    vdtt = -n2 * R0 * Ad
-    ir = 1.0 / r
-    ir2 = ir * ir
-    mr = vdr + Om * wrt
-    mt = vdt + Om * wtt
-    P = -mr + Om * wt * ir
-    Qt = -mt * ir - Om * wr
-    Pr = -(vdrr + Om * wrrt) + Om * (wrt * ir - wt * ir2)
-    Pt = -(vdrt + Om * wrtt) + Om * wtt * ir
-    Qr = -(vdrt + Om * wrtt) * ir + mt * ir2 - Om * wrr
-    Qtt = -(vdtt + Om * wttt) * ir - Om * wrt
-    out = []
-    for sg in (1.0, -1.0):
-        eta = sg * hh
-        e2 = eta * eta
-        Vr = -eta * mr + e2 * (Pr * wr + (Pt - Qt) * wt * ir2)
-        Vt = r * Om - eta * mt * ir + e2 * (Qr * wr + (Qtt + P) * wt * ir2)
-        Vz = Om * wt - eta * (wr * vdr + wt * vdt * ir2)
-        out.append((Vr, Vt, Vz))
-    shp = (2,) + tuple(model.grid)
-    return tuple(np.stack([out[0][k], out[1][k]]).reshape(shp) for k in range(3))
+    f = model.fields(x, model.params.pads.p_o, Omega)
+    return f["slip_r"], f["slip_theta"], f["slip_z"]
 
 
 def nearest_point(model, r, theta):
