@@ -37,7 +37,7 @@ from __future__ import annotations
 import json
 import math
 import uuid
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, ClassVar, Dict, Iterable, List, Optional, Sequence, Tuple
 
 from pythonfmu import Boolean, Fmi2Slave, Integer, Real
@@ -95,6 +95,8 @@ UNITS: Dict[str, UnitDef] = {
     "m/s2": UnitDef({"m": 1, "s": -2}, (), "metre per second squared"),
     "s/m": UnitDef({"s": 1, "m": -1}, (), "second per metre (friction-curve rates)"),
     "N.m": UnitDef({"kg": 1, "m": 2, "s": -2}, (), "newton metre"),
+    "J": UnitDef({"kg": 1, "m": 2, "s": -2}, (("kJ", 1e-3, 0.0),), "joule"),
+    "m2": UnitDef({"m": 2}, (), "square metre"),
     "N/m3": UnitDef({"kg": 1, "m": -2, "s": -2}, (("N/mm3", 1e-9, 0.0),), "newton per cubic metre"),
     "kg/m3": UnitDef({"kg": 1, "m": -3}, (), "kilogram per cubic metre"),
     "m2.kg/s": UnitDef({"kg": 1, "m": 2, "s": -1}, (), "wave index psi = a2' a1 - a2 a1'"),

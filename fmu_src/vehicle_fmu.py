@@ -13,14 +13,12 @@ brake and the low-speed stop criterion ``v_stop``).
 from __future__ import annotations
 
 import numpy as np
-from fmu_vars import UNITS, Experiment, FmuError, TableSlave, UnitDef, Var
+from fmu_vars import Experiment, FmuError, TableSlave, Var
 from pythonfmu.enums import Fmi2Status
 
 from brakesqueal.vehicle import VehicleModel, VehicleParams
 
 # units this table needs beyond the shared set (registered here, idempotently)
-UNITS.setdefault("m2", UnitDef({"m": 2}, (), "square metre"))
-UNITS.setdefault("J", UnitDef({"kg": 1, "m": 2, "s": -2}, (("kJ", 1e-3, 0.0),), "joule"))
 
 __all__ = ["Vehicle", "MODEL_NAME", "VARIABLES", "EXPERIMENT", "reference_inputs"]
 

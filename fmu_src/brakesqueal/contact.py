@@ -19,7 +19,7 @@ import numpy as np
 
 from .contact_kernel import face_terms
 from .modes import plate_mode
-from .params import BrakeParams, FRICTION_CONSTANT, check_range
+from .params import BrakeParams, FRICTION_CONSTANT
 from .friction import friction_curve_extremum
 
 __all__ = ["ContactModel", "contact_grid", "HAVE_NUMBA", "SLIP_EPS"]

@@ -39,7 +39,7 @@ import numpy as np
 
 from .params import BrakeParams, check_range
 from .pressure import RampHold, as_profile, P_TABLE1
-from .vehicle import G_ACCEL, VehicleParams
+from .vehicle import VehicleParams
 
 __all__ = [
     "DEFAULT_STEP", "DEFAULT_BRAKE", "DEFAULT_SEED", "SQUEAL_THRESHOLD", "WAV_RATE",

@@ -22,7 +22,7 @@ import numpy as np
 
 from .expm_small import expm_scaled
 from .linear import linear_coefficients, state_matrix
-from .params import BrakeParams, FRICTION_CONSTANT, check_range
+from .params import BrakeParams, check_range
 from .friction import friction_coefficient
 from .wave import wave_index, wave_direction
 
