@@ -123,15 +123,17 @@ def main():
             if ok:
                 sim_per_wall = max(sim_per_wall, spw)
     # periodic-orbit solver (warm: compiled kernels), amplitude checked against a finer orbit
-    from brakesqueal.limit_cycle import limit_cycle
+    from brakesqueal.limit_cycle import limit_cycle, orbit_amplitudes
     ref = limit_cycle(m, p_o, Om, n_steps=160, method="lawson", analyse=False)
+    a_ref = orbit_amplitudes(m, ref.orbit, p_o, Om)[0]
     limit_cycle(m, p_o, Om, n_steps=40, method="lawson", analyse=False)  # warm-up
     t0 = time.perf_counter()
     res = limit_cycle(m, p_o, Om, n_steps=40, method="lawson", analyse=False)
+    a1 = orbit_amplitudes(m, res.orbit, p_o, Om)[0]
     lc_s = time.perf_counter() - t0
-    err = abs(res.a1_amplitude - ref.a1_amplitude) / ref.a1_amplitude
+    err = abs(a1 - a_ref) / a_ref
     print(f"periodic-orbit solver (Newton shooting, Lawson T/40): {lc_s:.2f} s, converged {res.converged}, "
-          f"a1 amplitude {res.a1_amplitude:.7e} (rel. diff to T/160 orbit {err:.1e}), "
+          f"a1 amplitude {a1:.7e} (rel. diff to the T/160 orbit {err:.1e}), "
           f"max |Floquet| {res.floquet_max_abs:.5f}")
     print(f"rhs_us={t_fast * 1e6:.2f} sim_per_wall={sim_per_wall:.4f} limit_cycle_s={lc_s:.2f}")
 

@@ -104,8 +104,10 @@ def face_terms(sg, A, B, Ad, Bd, R0, R1, R2, r, n, hh, Om, p_o, k_c,
     Vt = r * Om - eta * mt * ir + e2 * (Qr * wr + (Qtt + P) * wt * ir2)
     Vz = Om * wt - eta * (wr * vdr + wt * vdt * ir2)
     V2 = Vr * Vr + Vt * Vt + Vz * Vz
-    Vn = np.sqrt(V2)
     iV = 1.0 / np.sqrt(V2 + eps * eps)
+    # |V| as V2 / sqrt(V2 + eps^2): one square root less; differs from sqrt(V2) by
+    # eps^2 / (2 V2) relative (4e-12 at 0.5 m/s) and stays smooth at exact stick
+    Vn = V2 * iV
     # friction coefficient, Eq. (19) or constant
     if law == 0:
         mu = mu_c + 0.0 * Vn
