@@ -139,7 +139,8 @@ def test_slip_velocity_matches_first_order_kinematics(model):
     A, B, Ad, Bd = c * a1 + s * a2, -s * a1 + c * a2, c * v1 + s * v2, -s * v1 + c * v2
     Vr, Vt, Vz = SS.slip_velocity(model, x, OMEGA)
     V = model.fields(x, model.params.pads.p_o, OMEGA)["slip_speed"]
-    np.testing.assert_allclose(np.sqrt(Vr**2 + Vt**2 + Vz**2), V, rtol=1e-12, atol=1e-15)
+    # the kernel's |V| is V^2 / sqrt(V^2 + eps^2) (eps = 1e-6 m/s): eps^2 / (2 V^2) below sqrt(V^2)
+    np.testing.assert_allclose(np.sqrt(Vr**2 + Vt**2 + Vz**2), V, rtol=1e-11, atol=1e-15)
     for k, sg in enumerate((1.0, -1.0)):
         eta = sg * hh
         vr = -eta * (R1 * Ad + OMEGA * n * R1 * B)
