@@ -1,8 +1,15 @@
 """Overhead of DiscBrake.fmu against direct BrakeSimulator calls.
 
-Both paths run the same simulation: the default experiment (0.05 s, h = 1e-4 s,
-500 communication points, linear model) driven by the reference inputs of
-``DiscBrake_in.csv`` (p_o ramp, Omega profile), inputs held over each step.
+Both paths run the same simulation driven by the reference inputs of
+``DiscBrake_in.csv`` (p_o ramp, Omega profile) with h = 1e-4 s, inputs held
+over each step:
+
+* headline: the nonlinear contact model (the model a co-simulated stop runs:
+  friction curve of the text-consistent reading, zeta = 0), 0.05 s;
+* information: the linear model of the default experiment (0.05 s), whose
+  physics step is so cheap (0.05-0.3 ms) that the fixed per-step cost of the
+  FMI call chain (fmpy ctypes -> shim -> pythonfmu C++ -> Python, four calls per
+  step) shows as a large ratio.
 
 * FMU path: fmpy ``FMU2Slave`` loop: set p_o and Omega, ``doStep``, get every
   Real output and ``wave_direction`` at each communication point;
@@ -55,16 +62,27 @@ def _schedule(inputs, t0, t1, h):
     return times, inp
 
 
+#: parameters of the nonlinear headline scenario (FMU names)
+NONLINEAR = {"nonlinear": True, "friction_law": 1, "beta1": 1.0, "beta2": 20.0, "zeta": 0.0}
+
+
 class FmuPath:
     """DiscBrake.fmu through fmpy's FMU2Slave: set inputs, doStep, get every output."""
 
-    def __init__(self, md, unzip_dir, times, inp):
+    def __init__(self, md, unzip_dir, times, inp, params=None):
         from fmpy.fmi2 import FMU2Slave
 
         vr = {v.name: v.valueReference for v in md.modelVariables}
         s = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir, modelIdentifier="DiscBrake", instanceName="bench")
         s.instantiate()
         s.setupExperiment(startTime=times[0])
+        for name, val in (params or {}).items():
+            if isinstance(val, bool):
+                s.setBoolean([vr[name]], [val])
+            elif isinstance(val, int):
+                s.setInteger([vr[name]], [val])
+            else:
+                s.setReal([vr[name]], [float(val)])
         s.enterInitializationMode()
         if inp is not None:
             s.setReal([vr["p_o"], vr["Omega"]], [float(inp[0, 0]), float(inp[0, 1])])
@@ -90,11 +108,13 @@ class FmuPath:
 class DirectPath:
     """The same simulation with direct BrakeSimulator calls."""
 
-    def __init__(self, times, inp):
+    def __init__(self, times, inp, params=None):
         from brakesqueal.params import BrakeParams
         from brakesqueal.simulator import BrakeSimulator
 
-        self.sim = BrakeSimulator(BrakeParams(), x0=(1e-6, 0.0, 0.0, 0.0))
+        kw = dict(params or {})
+        nonlinear = bool(kw.pop("nonlinear", False))
+        self.sim = BrakeSimulator(BrakeParams().updated(**kw), nonlinear=nonlinear, x0=(1e-6, 0.0, 0.0, 0.0))
         if inp is not None:
             self.sim.set_inputs(float(inp[0, 0]), float(inp[0, 1]))
         self.sim.outputs()
@@ -111,12 +131,12 @@ class DirectPath:
         pass
 
 
-def compare(md, unzip_dir, times, inp, repeat):
+def compare(md, unzip_dir, times, inp, repeat, params=None):
     """Run both paths interleaved step by step (so machine load hits both alike); best of ``repeat``."""
     clock = time.perf_counter
     fmu_t, dir_t = [], []
     for _ in range(repeat):
-        f, d = FmuPath(md, unzip_dir, times, inp), DirectPath(times, inp)
+        f, d = FmuPath(md, unzip_dir, times, inp, params), DirectPath(times, inp, params)
         tf = td = 0.0
         for k in range(len(times) - 1):
             first, second = (f, d) if k % 2 == 0 else (d, f)
@@ -162,12 +182,18 @@ def main(argv=None):
 
         times, inp = _schedule(None, ex.start_time, ex.stop_time, ex.step_size)
         f0, d0, same0 = compare(md, unzip_dir, times, inp, a.repeat)
-        print(f"[info] constant inputs, Omega = 0: fmu {f0:.4f} s, direct {d0:.4f} s, ratio {f0 / d0:.3f}, "
-              f"overhead {(f0 - d0) / n * 1e6:.1f} us/step, same result: {same0}")
+        print(f"[info] linear model, constant inputs, Omega = 0: fmu {f0:.4f} s, direct {d0:.4f} s, "
+              f"ratio {f0 / d0:.3f}, overhead {(f0 - d0) / n * 1e6:.1f} us/step, same result: {same0}")
 
         times, inp = _schedule(discbrake_fmu.reference_inputs(), ex.start_time, ex.stop_time, ex.step_size)
-        f, d, same = compare(md, unzip_dir, times, inp, a.repeat)
-        print(f"reference inputs (p_o ramp, Omega profile), {n} steps of {ex.step_size} s, best of {a.repeat}:")
+        f1, d1, same1 = compare(md, unzip_dir, times, inp, a.repeat)
+        print(f"[info] linear model, reference inputs: fmu {f1:.4f} s, direct {d1:.4f} s, ratio {f1 / d1:.3f}, "
+              f"overhead {(f1 - d1) / n * 1e6:.1f} us/step, same result: {same1}")
+
+        compare(md, unzip_dir, times[:3], inp, 1, NONLINEAR)  # compile / load the kernels once
+        f, d, same = compare(md, unzip_dir, times, inp, a.repeat, NONLINEAR)
+        print(f"nonlinear contact model, reference inputs (p_o ramp, Omega profile), {n} steps of "
+              f"{ex.step_size} s, best of {a.repeat}:")
         print(f"  FMU path (fmpy FMU2Slave): {f:.4f} s  ({f / n * 1e6:.1f} us/step)")
         print(f"  direct BrakeSimulator:     {d:.4f} s  ({d / n * 1e6:.1f} us/step)")
         print(f"  overhead {(f - d) / n * 1e6:.1f} us/step, ratio {f / d:.3f} (target <= 1.10), "

@@ -369,6 +369,14 @@ class TableSlave(Fmi2Slave):
         """Current values of all parameters and inputs by name."""
         return {v.name: self._v[i] for i, v in enumerate(self._vars) if not v.is_output}
 
+    def _input_values(self) -> Dict[str, Any]:
+        """Current values of the inputs only (the per-step path of :meth:`apply_inputs`)."""
+        items = self.__dict__.get("_input_items")
+        if items is None:
+            items = self._input_items = [(v.name, i) for i, v in enumerate(self._vars) if v.is_input]
+        v = self._v
+        return {name: v[i] for name, i in items}
+
     def _report(self, exc, where):
         if isinstance(exc, FmuError):
             status, msg = exc.status, str(exc)
@@ -491,12 +499,12 @@ class TableSlave(Fmi2Slave):
                 errors.append(e)
         if inputs_changed and self._model is not None:
             try:
-                self.apply_inputs(self._model, self.values())
+                self.apply_inputs(self._model, self._input_values())
             except (ValueError, TypeError, ArithmeticError) as e:
                 for i, var in enumerate(self._vars):
                     if var.is_input:
                         self._v[i] = old[i]
-                self.apply_inputs(self._model, self.values())
+                self.apply_inputs(self._model, self._input_values())
                 errors.append(FmuError(f"inputs rejected by the model: {e}"))
         if inputs_changed:
             self._stale = True
