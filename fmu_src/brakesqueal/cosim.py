@@ -617,20 +617,9 @@ class StopResult:
         files["wav"] = self.write_wav(out_dir / "stop_squeal.wav")["path"]
         summ = self.summary(threshold)
         summ["files"] = dict(files, json=str(out_dir / "summary.json"))
+        from .cli import _jsonable
         (out_dir / "summary.json").write_text(json.dumps(_jsonable(summ), indent=2) + "\n")
         return summ
-
-
-def _jsonable(obj):
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return _jsonable(obj.item())
-    return obj
 
 
 def _at(t, y, t0):
