@@ -59,11 +59,7 @@ def _po(model, p_o):
 
 def _advance(model, x, dt, nsub, p_o, Omega, method="rk4"):
     """``nsub`` fixed steps of ``dt`` (s): classical RK4 (default) or the model's Lawson RK4."""
-    if method == "rk4":
-        return model.integrate_rk4(x, dt, nsub, p_o, Omega)
-    if method == "lawson":
-        return model.integrate_lawson(x, dt, nsub, p_o, Omega)
-    raise ValueError(f"method = {method!r} is outside the allowed set {{'rk4', 'lawson'}}")
+    return model.integrate(x, dt, nsub, p_o, Omega, method)
 
 
 def _scale(model):
