@@ -128,11 +128,6 @@ class DiscBrake(TableSlave):
     def build_model(self, values, start_time):
         """BrakeSimulator from the parameter and input values (SI units)."""
         params = BrakeParams().updated(p_o=values["p_o"], **{k: values[k] for k in _FLAT_PARAMS})
-        if values["nonlinear"]:
-            try:
-                import brakesqueal.contact  # noqa: F401
-            except ImportError as e:
-                raise ImportError(f"nonlinear = true needs brakesqueal.contact, which is not available ({e})") from e
         mis = values["max_internal_step"]
         sim = BrakeSimulator(params, nonlinear=values["nonlinear"], Omega=values["Omega"],
                              x0=tuple(values[k] for k in _STARTS), max_internal_step=mis if mis > 0 else None,

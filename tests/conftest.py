@@ -169,10 +169,15 @@ OUTPUT_NAMES = ("a1", "a2", "a1_dot", "a2_dot", "psi", "brake_torque", "w_probe"
 @pytest.fixture
 def fmu_instance(discbrake_md, discbrake_dir):
     """Factory ``fmu_instance(name="inst", logging_on=False) -> Instance``; all are freed afterwards."""
+    yield from instance_factory(discbrake_md, discbrake_dir, "inst")
+
+
+def instance_factory(md, unzip_dir, default_name):
+    """Generator body of an Instance-factory fixture: yields ``make(name, logging_on)``, then frees all."""
     made = []
 
-    def make(name="inst", logging_on=False):
-        inst = Instance(discbrake_md, discbrake_dir, name=name, logging_on=logging_on)
+    def make(name=default_name, logging_on=False):
+        inst = Instance(md, unzip_dir, name=name, logging_on=logging_on)
         made.append(inst)
         return inst
 

@@ -4,7 +4,6 @@ Status codes: 2 = fmi2Discard, 3 = fmi2Error, 4 = fmi2Fatal.
 """
 from __future__ import annotations
 
-import importlib.util
 import math
 
 import pytest
@@ -203,15 +202,3 @@ def test_no_error_is_fatal(fmu_instance):
     assert not any(s >= FATAL for s, _, _ in inst.log)
     inst.step(1e-4)
     _finite_outputs(inst)
-
-
-@pytest.mark.skipif(importlib.util.find_spec("brakesqueal.contact") is not None,
-                    reason="brakesqueal.contact is available: nonlinear initialization succeeds "
-                           "(tested in test_fmu_state / test_fmu_sim)")
-def test_nonlinear_without_contact_module_is_error_at_initialization(fmu_instance):
-    inst = fmu_instance()
-    inst.slave.setupExperiment(startTime=0.0)
-    inst.set(nonlinear=True)
-    inst.slave.enterInitializationMode()
-    assert _status(inst.slave.exitInitializationMode) == ERROR
-    assert any("brakesqueal.contact" in m for m in inst.messages(ERROR)), inst.log

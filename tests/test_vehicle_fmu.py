@@ -9,7 +9,7 @@ import math
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from conftest import Instance
+from conftest import instance_factory
 
 ERROR = 3
 
@@ -30,19 +30,7 @@ def vehicle_dir(built_fmus, tmp_path_factory):
 
 @pytest.fixture
 def vehicle(vehicle_md, vehicle_dir):
-    made = []
-
-    def make(name="veh"):
-        inst = Instance(vehicle_md, vehicle_dir, name=name)
-        made.append(inst)
-        return inst
-
-    yield make
-    for inst in made:
-        try:
-            inst.free()
-        except Exception:
-            pass
+    yield from instance_factory(vehicle_md, vehicle_dir, "veh")
 
 
 def _status(fn, *args, **kwargs):

@@ -562,15 +562,7 @@ class StopResult:
         ax[3].plot(t, s["decel"], "C4", lw=0.8)
         ax[3].set_ylabel("decel (m/s$^2$)")
         ax[3].set_xlabel("t (s)")
-        for a in ax:
-            a.grid(alpha=0.3)
-            if sq["onset_s"] is not None:
-                a.axvspan(sq["onset_s"], sq["end_s"], color="orange", alpha=0.12, lw=0)
-        fig.tight_layout()
-        p = out_dir / "stop_vehicle.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        paths.append(p)
+        paths.append(_save_stop_figure(plt, fig, ax, sq, out_dir / "stop_vehicle.png"))
 
         fig, ax = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
         for name, c in (("a1", "C0"), ("a2", "C1")):
@@ -597,15 +589,7 @@ class StopResult:
             fm = np.nanmedian(f_inst)
             ax[3].set_ylim(fm / 1e3 - 0.2, fm / 1e3 + 0.2)
         ax[3].set_xlabel("t (s)")
-        for a in ax:
-            a.grid(alpha=0.3)
-            if sq["onset_s"] is not None:
-                a.axvspan(sq["onset_s"], sq["end_s"], color="orange", alpha=0.12, lw=0)
-        fig.tight_layout()
-        p = out_dir / "stop_squeal.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        paths.append(p)
+        paths.append(_save_stop_figure(plt, fig, ax, sq, out_dir / "stop_squeal.png"))
         return paths
 
     def write_all(self, out_dir, threshold=None):
@@ -620,6 +604,18 @@ class StopResult:
         from .cli import _jsonable
         (out_dir / "summary.json").write_text(json.dumps(_jsonable(summ), indent=2) + "\n")
         return summ
+
+
+def _save_stop_figure(plt, fig, ax, sq, path):
+    """Grid, shade the squeal interval (if any), save at 110 dpi and close; returns ``path``."""
+    for a in ax:
+        a.grid(alpha=0.3)
+        if sq["onset_s"] is not None:
+            a.axvspan(sq["onset_s"], sq["end_s"], color="orange", alpha=0.12, lw=0)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def _at(t, y, t0):
